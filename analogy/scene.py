@@ -1,0 +1,170 @@
+"""Scenes: named triangle meshes with colours, a unit and an up axis.
+
+:func:`load_scene` reads an OBJ (with its MTL colours) through the strict
+parser of :mod:`analogy.objfile`, which keeps every object's name exactly as
+its ``o`` / ``g`` line gives it, or any other format trimesh reads (STL, PLY,
+GLB/glTF, OFF), one object per geometry. Coordinates stay as the file gives
+them: scene units, scene frame.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import logging
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .boxes import Box
+from .errors import SceneFileError, UnknownObjectError
+from .frames import check_unit, check_up
+
+log = logging.getLogger(__name__)
+
+#: An object counts as flat when its thinnest extent is below this fraction of
+#: its largest one (a sheet of paper, 0.1 mm of 300 mm, is 3e-4: still solid).
+FLAT_RATIO = 1e-6
+
+
+@dataclass(frozen=True, eq=False)
+class SceneObject:
+    """One named mesh of a scene.
+
+    vertices : (n, 3) float64, scene units, scene frame
+    faces    : (m, 3) int64, indices into ``vertices``, counter-clockwise seen from outside
+    color    : (r, g, b) in [0, 1] from the MTL ``Kd``, or None
+    line     : line of the file where the object starts (None for non-OBJ formats)
+    """
+
+    name: str
+    vertices: np.ndarray
+    faces: np.ndarray
+    color: tuple[float, float, float] | None = None
+    material: str | None = None
+    line: int | None = None
+
+    @property
+    def box(self) -> Box:
+        """Axis-aligned bounding box in the scene frame."""
+        return Box.from_points(self.vertices)
+
+    @property
+    def triangles(self) -> np.ndarray:
+        """(m, 3, 3) float64 corner coordinates of every face."""
+        return self.vertices[self.faces]
+
+
+@dataclass(frozen=True, eq=False)
+class Scene:
+    """A loaded scene. ``unit`` is mm, cm or m; ``up`` is 'y' or 'z'."""
+
+    path: Path
+    objects: tuple[SceneObject, ...]
+    unit: str = "mm"
+    up: str = "y"
+    sha256: str = ""
+    _by_name: dict = field(default_factory=dict, repr=False)
+
+    def __post_init__(self):
+        self._by_name.update({o.name: i for i, o in enumerate(self.objects)})
+
+    @property
+    def name(self) -> str:
+        """The scene's name: its file's stem (``books-shelf``)."""
+        return self.path.stem
+
+    @property
+    def names(self) -> list[str]:
+        """Object names in file order."""
+        return [o.name for o in self.objects]
+
+    def index(self, name: str) -> int:
+        """Position of the object called ``name``; UnknownObjectError lists valid names."""
+        try:
+            return self._by_name[name]
+        except KeyError:
+            raise UnknownObjectError(name, self.names, where=str(self.path)) from None
+
+    def object(self, name: str) -> SceneObject:
+        """The object called ``name``; UnknownObjectError lists the valid names."""
+        return self.objects[self.index(name)]
+
+
+def file_sha256(path) -> str:
+    """Hex SHA-256 of a file's bytes (scene identity in the knowledge base)."""
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def check_object(obj: SceneObject, path) -> SceneObject:
+    """Raise SceneFileError if ``obj`` has no faces, bad numbers, or no volume."""
+    where = f"object {obj.name!r}" + (f" (line {obj.line})" if obj.line else "")
+    if len(obj.faces) == 0:
+        raise SceneFileError(path, f"{where} has no faces", obj.line)
+    if not np.all(np.isfinite(obj.vertices)):
+        raise SceneFileError(path, f"{where} has NaN or infinite coordinates", obj.line)
+    extent = obj.vertices.max(axis=0) - obj.vertices.min(axis=0)
+    centred = obj.vertices - obj.vertices.mean(axis=0)
+    singular = np.linalg.svd(centred, compute_uv=False) if len(centred) >= 3 else np.zeros(1)
+    if extent.max() <= 0.0 or len(singular) < 3 or singular[-1] <= FLAT_RATIO * singular[0]:
+        raise SceneFileError(path, f"{where} is flat or empty: it has no volume", obj.line)
+    return obj
+
+
+def load_scene(path, unit: str = "mm", up: str = "y") -> Scene:
+    """Load a scene file. OBJ through our own parser, other formats through trimesh.
+
+    Raises SceneFileError naming the file (and line, for OBJ) on any problem.
+    """
+    path = Path(path)
+    check_unit(unit)
+    check_up(up)
+    if not path.is_file():
+        raise SceneFileError(path, "no such file")
+    if path.suffix.lower() == ".obj":
+        from .objfile import read_obj
+
+        objects = read_obj(path)
+    else:
+        objects = _read_with_trimesh(path)
+    if not objects:
+        raise SceneFileError(path, "the file holds no objects")
+    for obj in objects:
+        check_object(obj, path)
+    return Scene(path=path, objects=tuple(objects), unit=unit, up=up, sha256=file_sha256(path))
+
+
+def _read_with_trimesh(path: Path) -> list[SceneObject]:
+    """STL, PLY, OFF, GLB/glTF, ...: one SceneObject per geometry node, in the scene frame.
+
+    Objects are named after their nodes (glTF node names, an ASCII STL's
+    ``solid`` name); a file without names gives one object named after the
+    file's stem.
+    """
+    import trimesh
+
+    try:
+        loaded = trimesh.load(str(path), force="scene", process=False)
+    except Exception as exc:  # trimesh raises many types; all mean "cannot read"
+        raise SceneFileError(path, f"cannot read: {exc}") from None
+    objects = []
+    for node in loaded.graph.nodes_geometry:
+        transform, geom_name = loaded.graph[node]
+        geom = loaded.geometry[geom_name]
+        if not hasattr(geom, "faces"):
+            continue
+        vertices = trimesh.transform_points(np.asarray(geom.vertices, dtype=np.float64), transform)
+        color = None
+        visual = getattr(geom, "visual", None)
+        if visual is not None and getattr(visual, "kind", None) == "face":
+            rgba = np.asarray(visual.face_colors[0], dtype=np.float64) / 255.0
+            color = (float(rgba[0]), float(rgba[1]), float(rgba[2]))
+        # Node names are the object names (glTF); formats without names (STL,
+        # PLY, OFF) get the file's name from trimesh: use its stem, as for OBJ.
+        name = str(node)
+        if name == path.name:
+            name = path.stem
+        objects.append(
+            SceneObject(name=name, vertices=vertices, faces=np.asarray(geom.faces, dtype=np.int64), color=color)
+        )
+    return objects

@@ -1,0 +1,150 @@
+"""Task files: the TOML beside a scene that says what the scene is and what to achieve.
+
+``books-shelf.toml`` next to ``books-shelf.obj``::
+
+    [scene]
+    file = "books-shelf.obj"          # optional, default: same stem + .obj
+    unit = "mm"                       # mm | cm | m, default mm
+    up = "y"                          # y | z, default y
+    static = ["Object.1", "Object.2"] # furniture: shelves, walls, floors
+    [task]
+    target = "Object.3"
+    expose = ["left", "right"]        # faces of the target to free
+    expose_mode = "all"               # all | any, default any
+    still = ["Object.4", "Object.5"]  # objects that must not be disturbed, default []
+
+Other tables (``[physics]``, ``[build]``, ...) are kept in :attr:`Task.extra`
+for the modules that read them.
+"""
+
+from __future__ import annotations
+
+import re
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .errors import TaskFileError
+from .frames import FACES, UNITS, UP_AXES
+
+EXPOSE_MODES = ("all", "any")
+
+
+@dataclass(frozen=True)
+class Task:
+    """A parsed task file. Names are object names of the scene; faces are FACES names."""
+
+    path: Path | None
+    scene_file: Path
+    unit: str = "mm"
+    up: str = "y"
+    static: tuple[str, ...] = ()
+    target: str | None = None
+    expose: tuple[str, ...] = ()
+    expose_mode: str = "any"
+    still: tuple[str, ...] = ()
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def has_goal(self) -> bool:
+        """True when the task names a target and at least one face to expose."""
+        return self.target is not None and bool(self.expose)
+
+
+def task_path_for(scene_path) -> Path:
+    """The task file that belongs beside a scene file: same folder, same stem, ``.toml``."""
+    scene_path = Path(scene_path)
+    return scene_path.with_suffix(".toml")
+
+
+def _line_of(exc: tomllib.TOMLDecodeError, text: str) -> int | None:
+    """Line of a TOML error; an error "at end of document" (a truncated file) is on the last line."""
+    match = re.search(r"line (\d+)", str(exc))
+    if match:
+        return int(match.group(1))
+    if "end of document" in str(exc):
+        return max(1, len(text.rstrip().splitlines()))
+    return None
+
+
+def _names(path, table: dict, key: str, where: str, what: str = "object names") -> tuple[str, ...]:
+    value = table.get(key, [])
+    if isinstance(value, str):
+        value = [value]
+    if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
+        raise TaskFileError(path, f"[{where}] {key} must be a list of {what}, got {value!r}")
+    return tuple(value)
+
+
+def _choice(path, table: dict, key: str, where: str, choices, default: str) -> str:
+    value = table.get(key, default)
+    if value not in choices:
+        raise TaskFileError(path, f"[{where}] {key} must be one of {', '.join(choices)}, got {value!r}")
+    return value
+
+
+def load_task(path) -> Task:
+    """Parse a task file. Raises TaskFileError (file and line) when it does not parse or fit the schema."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise TaskFileError(path, "no such task file") from None
+    except UnicodeDecodeError:
+        raise TaskFileError(path, "not a UTF-8 text file") from None
+    except OSError as exc:
+        raise TaskFileError(path, f"cannot read the task file: {exc.strerror or exc}") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise TaskFileError(path, f"not valid TOML: {exc}", _line_of(exc, text)) from None
+    scene = data.get("scene", {})
+    task = data.get("task", {})
+    if not isinstance(scene, dict) or not isinstance(task, dict):
+        raise TaskFileError(path, "[scene] and [task] must be tables")
+    file_name = scene.get("file", path.with_suffix(".obj").name)
+    if not isinstance(file_name, str) or not file_name:
+        raise TaskFileError(path, f"[scene] file must be a file name, got {file_name!r}")
+    target = task.get("target")
+    if target is not None and not isinstance(target, str):
+        raise TaskFileError(path, f"[task] target must be an object name, got {target!r}")
+    expose = _names(path, task, "expose", "task", what="face names")
+    for face in expose:
+        if face not in FACES:
+            raise TaskFileError(path, f"[task] expose names {face!r}, which is not a face; faces are {', '.join(FACES)}")
+    return Task(
+        path=path,
+        scene_file=(path.parent / file_name),
+        unit=_choice(path, scene, "unit", "scene", tuple(UNITS), "mm"),
+        up=_choice(path, scene, "up", "scene", UP_AXES, "y"),
+        static=_names(path, scene, "static", "scene"),
+        target=target,
+        expose=expose,
+        expose_mode=_choice(path, task, "expose_mode", "task", EXPOSE_MODES, "any"),
+        still=_names(path, task, "still", "task"),
+        extra={k: v for k, v in data.items() if k not in ("scene", "task")},
+    )
+
+
+def check_task(task: Task, names) -> Task:
+    """Check every object name of ``task`` against a scene's ``names``; TaskFileError on the first miss."""
+    valid = list(names)
+    known = set(valid)
+    listed = ", ".join(valid)
+    groups = [("[scene] static", task.static), ("[task] still", task.still)]
+    if task.target is not None:
+        groups.insert(0, ("[task] target", (task.target,)))
+    for where, group in groups:
+        for name in group:
+            if name not in known:
+                raise TaskFileError(task.path, f"{where} names {name!r}, which is not in {task.scene_file.name}; valid names: {listed}")
+    if task.target is not None and task.target in task.static:
+        raise TaskFileError(task.path, f"the target {task.target!r} is listed as static furniture")
+    if task.target is not None and task.target in task.still:
+        raise TaskFileError(task.path, f"the target {task.target!r} is also listed in [task] still")
+    return task
+
+
+def default_task(scene_file) -> Task:
+    """The task of a scene without a task file: y-up, mm, nothing static, no goal."""
+    return Task(path=None, scene_file=Path(scene_file))
