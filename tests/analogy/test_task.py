@@ -1,0 +1,242 @@
+"""Task files: the fixed schema, defaults, and one clear TaskFileError per bad input."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from analogy.errors import AnalogyError, TaskFileError
+from analogy.scene import load_scene
+from analogy.task import Task, check_task, default_task, load_task, task_path_for
+
+from .test_objfile import cube_lines
+
+FULL = '''\
+[scene]
+file = "books-shelf.obj"
+unit = "cm"
+up = "z"
+static = ["Object.1", "Object.2"]
+[task]
+target = "Object.3"
+expose = ["left", "right"]
+expose_mode = "all"
+still = ["Object.4", "Object.5"]
+[physics]
+gravity = -9.81
+[build]
+seed = 3
+'''
+
+NAMES = ["Object.1", "Object.2", "Object.3", "Object.4", "Object.5"]
+
+
+def write(tmp_path, text, name="books-shelf.toml"):
+    path = tmp_path / name
+    if isinstance(text, bytes):
+        path.write_bytes(text)
+    else:
+        path.write_text(text, encoding="utf-8")
+    return path
+
+
+def assert_task_error(path, line, *phrases, call=None):
+    """``call()`` (default: load_task(path)) raises one TaskFileError naming path (and line) and saying phrases."""
+    with pytest.raises(TaskFileError) as info:
+        call() if call is not None else load_task(path)
+    exc = info.value
+    message = str(exc)
+    assert isinstance(exc, AnalogyError)
+    assert str(path) in message
+    assert exc.line == line, message
+    if line is not None:
+        assert message.startswith(f"{path}:{line}: "), message
+    for phrase in phrases:
+        assert phrase in message, message
+    return exc
+
+
+def line_of(text, needle):
+    hits = [k + 1 for k, line in enumerate(text.split("\n")) if line == needle]
+    assert len(hits) == 1, f"test bug: {needle!r} occurs {len(hits)} times"
+    return hits[0]
+
+
+# ------------------------------------------------------------------ good files
+
+
+def test_full_task_file(tmp_path):
+    path = write(tmp_path, FULL)
+    task = load_task(path)
+    assert task == Task(
+        path=path,
+        scene_file=tmp_path / "books-shelf.obj",
+        unit="cm",
+        up="z",
+        static=("Object.1", "Object.2"),
+        target="Object.3",
+        expose=("left", "right"),
+        expose_mode="all",
+        still=("Object.4", "Object.5"),
+        extra={"physics": {"gravity": -9.81}, "build": {"seed": 3}},
+    )
+    assert task.has_goal
+    assert check_task(task, NAMES) is task
+
+
+def test_empty_task_file_gives_the_defaults(tmp_path):
+    task = load_task(write(tmp_path, "", "pile.toml"))
+    assert task.scene_file == tmp_path / "pile.obj"
+    assert (task.unit, task.up, task.expose_mode) == ("mm", "y", "any")
+    assert task.static == task.expose == task.still == () and task.target is None
+    assert task.extra == {} and not task.has_goal
+
+
+def test_scene_file_is_relative_to_the_task_file(tmp_path):
+    task = load_task(write(tmp_path, '[scene]\nfile = "meshes/other.stl"\n'))
+    assert task.scene_file == tmp_path / "meshes" / "other.stl"
+
+
+def test_single_names_may_be_given_as_strings(tmp_path):
+    task = load_task(write(tmp_path, '[scene]\nstatic = "Object.1"\n[task]\ntarget = "Object.3"\nexpose = "top"\n'))
+    assert task.static == ("Object.1",) and task.expose == ("top",) and task.has_goal
+
+
+def test_target_without_expose_has_no_goal(tmp_path):
+    assert not load_task(write(tmp_path, '[task]\ntarget = "Object.3"\n')).has_goal
+
+
+def test_task_path_for_and_default_task(tmp_path):
+    assert task_path_for(tmp_path / "a" / "books.obj") == tmp_path / "a" / "books.toml"
+    assert task_path_for("scene.glb") == Path("scene.toml")
+    task = default_task(tmp_path / "x.obj")
+    assert task.path is None and task.scene_file == tmp_path / "x.obj"
+    assert (task.unit, task.up) == ("mm", "y") and not task.has_goal
+    assert check_task(task, []) is task
+
+
+def test_task_checks_against_a_loaded_scene(tmp_path):
+    lines = []
+    for k, name in enumerate(NAMES):
+        lines += cube_lines(name, 1 + 8 * k, offset=(2.0 * k, 0, 0))
+    (tmp_path / "books-shelf.obj").write_text("\n".join(lines) + "\n")
+    task = load_task(write(tmp_path, FULL))
+    scene = load_scene(task.scene_file, unit=task.unit, up=task.up)
+    assert check_task(task, scene.names) is task
+    assert scene.object(task.target).name == "Object.3"
+
+
+# ------------------------------------------------------------------ files that do not parse
+
+
+@pytest.mark.parametrize(
+    "text, bad",
+    [
+        ('[scene]\nunit = "mm"\nup = y\n', "up = y"),
+        ('[scene]\nunit = "mm"\n\n[task\ntarget = "Object.3"\n', "[task"),
+        ('[task]\ntarget = "Object.3"\ntarget = "Object.4"\n', 'target = "Object.4"'),
+        ('# comment\n[task]\nexpose = ["left" "right"]\n', 'expose = ["left" "right"]'),
+    ],
+)
+def test_invalid_toml_reports_the_line(tmp_path, text, bad):
+    path = write(tmp_path, text)
+    assert_task_error(path, line_of(text, bad), "not valid TOML")
+
+
+@pytest.mark.parametrize(
+    "text",
+    ['[scene]\nunit = "mm"\n[task]\ntarget = "Obj', '[task]\nexpose = ["left",\n  "right",\n\n'],
+)
+def test_truncated_toml_reports_its_last_line(tmp_path, text):
+    # Regression: tomllib says "at end of document" for these, which gave no line at all.
+    path = write(tmp_path, text)
+    assert_task_error(path, len(text.rstrip().split("\n")), "not valid TOML")
+
+
+def test_missing_task_file(tmp_path):
+    assert_task_error(tmp_path / "absent.toml", None, "no such task file")
+
+
+def test_task_file_that_is_not_utf8(tmp_path):
+    assert_task_error(write(tmp_path, b'[task]\ntarget = "Caf\xe9"\n'), None, "not a UTF-8 text file")
+
+
+def test_task_path_that_is_a_directory(tmp_path):
+    # Regression: OSErrors other than FileNotFoundError escaped as raw exceptions.
+    folder = tmp_path / "dir.toml"
+    folder.mkdir()
+    assert_task_error(folder, None, "cannot read the task file")
+
+
+# ------------------------------------------------------------------ files that do not fit the schema
+
+
+@pytest.mark.parametrize(
+    "text, phrases",
+    [
+        ('scene = 5\n', ["[scene] and [task] must be tables"]),
+        ('task = "Object.3"\n', ["[scene] and [task] must be tables"]),
+        ('[scene]\nfile = 5\n', ["[scene] file must be a file name", "5"]),
+        ('[scene]\nfile = ""\n', ["[scene] file must be a file name"]),
+        ('[scene]\nstatic = [1, 2]\n', ["[scene] static must be a list of object names", "[1, 2]"]),
+        ('[scene]\nstatic = {a = 1}\n', ["[scene] static must be a list of object names"]),
+        ('[task]\ntarget = 3\n', ["[task] target must be an object name", "3"]),
+        ('[task]\ntarget = ["Object.3"]\n', ["[task] target must be an object name"]),
+        ('[task]\nstill = [true]\n', ["[task] still must be a list of object names"]),
+        ('[task]\nexpose = 3\n', ["[task] expose must be a list of face names", "3"]),
+        ('[task]\nexpose = ["left", "sideways"]\n', ["'sideways'", "not a face", "top, bottom, front, back, right, left"]),
+        ('[task]\nexpose = ["Top"]\n', ["'Top'", "not a face"]),
+        ('[scene]\nunit = "inch"\n', ["[scene] unit must be one of mm, cm, m", "'inch'"]),
+        ('[scene]\nunit = 1\n', ["[scene] unit must be one of mm, cm, m"]),
+        ('[scene]\nup = "x"\n', ["[scene] up must be one of y, z", "'x'"]),
+        ('[scene]\nup = ["y"]\n', ["[scene] up must be one of y, z"]),
+        ('[task]\nexpose_mode = "most"\n', ["[task] expose_mode must be one of all, any", "'most'"]),
+    ],
+)
+def test_schema_errors(tmp_path, text, phrases):
+    assert_task_error(write(tmp_path, text), None, *phrases)
+
+
+# ------------------------------------------------------------------ names checked against the scene
+
+
+def _task(tmp_path, body):
+    return load_task(write(tmp_path, body))
+
+
+@pytest.mark.parametrize(
+    "body, phrase",
+    [
+        ('[task]\ntarget = "Object.9"\n', "[task] target names 'Object.9'"),
+        ('[scene]\nstatic = ["Object.1", "Shelf"]\n', "[scene] static names 'Shelf'"),
+        ('[task]\ntarget = "Object.3"\nstill = ["Object.4", "object.5"]\n', "[task] still names 'object.5'"),
+    ],
+)
+def test_check_task_missing_names_list_the_valid_ones(tmp_path, body, phrase):
+    task = _task(tmp_path, body)
+    exc = assert_task_error(task.path, None, phrase, "books-shelf.obj", "valid names: " + ", ".join(NAMES),
+                            call=lambda: check_task(task, NAMES))
+    assert exc.path == str(tmp_path / "books-shelf.toml")
+
+
+def test_check_task_target_is_checked_first(tmp_path):
+    task = _task(tmp_path, '[scene]\nstatic = ["Nope.1"]\n[task]\ntarget = "Nope.2"\n')
+    with pytest.raises(TaskFileError, match="target names 'Nope.2'"):
+        check_task(task, NAMES)
+
+
+def test_static_target(tmp_path):
+    task = _task(tmp_path, '[scene]\nstatic = ["Object.1", "Object.3"]\n[task]\ntarget = "Object.3"\n')
+    assert_task_error(task.path, None, "'Object.3'", "static", call=lambda: check_task(task, NAMES))
+
+
+def test_target_in_still(tmp_path):
+    task = _task(tmp_path, '[task]\ntarget = "Object.3"\nstill = ["Object.3"]\n')
+    assert_task_error(task.path, None, "'Object.3'", "[task] still", call=lambda: check_task(task, NAMES))
+
+
+def test_check_task_accepts_any_iterable_of_names(tmp_path):
+    task = _task(tmp_path, FULL)
+    assert check_task(task, iter(NAMES)) is task
+    assert check_task(task, tuple(NAMES)) is task
