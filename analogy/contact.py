@@ -1,0 +1,568 @@
+"""Which sides of every object's bounding box are blocked by a neighbour.
+
+For every object and each of its six AABB sides (``FACES`` order: top,
+bottom, front, back, right, left) the result is a *level* (0 none, 1 partial,
+2 full, as the original tool's knowledge base stores it) and the blocked
+*fraction* of the side's area. Two methods:
+
+``legacy``
+    The original tool's rule, reproduced exactly (its ``file_parsers.py`` and
+    ``aabb_collision.py``): every triangle has one collider, its centroid
+    ``(((0.0 + v0) + v1) + v2) / 3``; the triangles of a side are those whose
+    centroid is extreme along the side's axis (exact float ties all belong, so
+    one triangle may be on several sides); a triangle is collided when its
+    centroid lies strictly within ``tolerance`` of another object's AABB, and
+    only objects whose AABBs intersect within ``tolerance`` are tried. The
+    fraction is collided triangles / side triangles. Coarse: a big triangle
+    counts as one point, and a point anywhere in a neighbour's AABB counts,
+    even where the neighbour has no material (beside a cylinder, in a gap).
+
+``exact`` (default)
+    Measured on the meshes. Each side's rectangle is sampled on a grid of
+    :data:`RESOLUTION` square-ish cells along its long edge. Along the line
+    through a cell's sample point, parallel to the side's normal, the object's
+    outermost crossing is its surface there; cells the object does not cover
+    (the corners of a cylinder's top) are not part of the side. A closed
+    neighbour blocks the cell when its interior meets the segment from that
+    surface point outward to ``tolerance``, ignoring the first
+    :data:`COPLANAR` of the tolerance: so a floor under a box blocks, a box
+    deep inside another is blocked on every side, and a wall merely level
+    with the side (material only on the inner side) does not. An open
+    neighbour, which has no inside, blocks when it crosses the line within
+    ``tolerance`` outside the surface or :data:`INWARD_SLACK` of it inside.
+    Crossings use a top-left fill rule, so a line through a shared edge or
+    vertex of a closed mesh crosses it exactly once. fraction = blocked cells
+    / side cells; level 2 only if every cell is blocked.
+
+All geometry is done in the canonical frame (y-up, front = +z, right = +x,
+see :mod:`analogy.frames`); a z-up scene is converted first, which is an exact
+coordinate permutation and sign change, so face names follow the scene's up
+axis and the results do not depend on it. Tolerances are in scene units.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Sequence
+
+import numpy as np
+
+from .errors import UsageError
+from .frames import CANONICAL_NORMALS, FACES, UNITS, check_unit, to_canonical
+
+if TYPE_CHECKING:
+    from .scene import Scene
+
+#: The original tool's ``min_distance = 3`` (analogy.py, add_to_db / solve_scene), in mm.
+DEFAULT_TOLERANCE_MM = 3.0
+
+METHODS = ("legacy", "exact")
+
+#: Grid cells along the long edge of a side's rectangle (exact method). 56 keeps
+#: a fraction within about 2 % and a 100k-triangle scene well under a second.
+RESOLUTION = 56
+
+#: A closed neighbour blocks only if its material reaches more than this
+#: fraction of the tolerance beyond the side's surface: a neighbour whose face
+#: is coplanar with the side (two walls fused at a corner, bottoms level to
+#: 1e-4 mm as 3D Builder exports them) is not in the way.
+COPLANAR = 0.01
+
+#: An open neighbour (no inside) touches when it crosses the line up to this
+#: fraction of the tolerance *inside* the object (slight interpenetration).
+INWARD_SLACK = 0.1
+
+#: Floor of both margins, relative to the object's coordinates, so that faces
+#: in contact still touch with ``tolerance=0`` despite rounding.
+_RELATIVE_EPS = 1e-9
+
+#: Sample offsets inside a cell, as fractions of the cell (irrational, distinct
+#: per axis), so samples of a regular grid do not sit on a box face's diagonal.
+_SAMPLE_OFFSET = (0.5 + (np.sqrt(2.0) - 1.0) / 97.0, 0.5 + (np.sqrt(3.0) - 1.0) / 89.0)
+
+#: (axis, sign) of each face of FACES in the canonical frame.
+_FACE_AXIS = np.abs(CANONICAL_NORMALS).argmax(axis=1)
+_FACE_SIGN = CANONICAL_NORMALS.sum(axis=1)
+
+
+@dataclass(frozen=True)
+class Contacts:
+    """Blocked sides of every object of a scene.
+
+    levels    : (n_objects, 6) int64, 0 none / 1 partial / 2 full, columns in FACES order,
+                rows in ``scene.objects`` order
+    fractions : (n_objects, 6) float64 in [0, 1], blocked fraction of each side's area
+                (legacy: of its triangles)
+    method    : "legacy" or "exact"
+    tolerance : contact distance, scene units
+    """
+
+    levels: np.ndarray
+    fractions: np.ndarray
+    method: str
+    tolerance: float
+
+    def of(self, scene: "Scene", name: str) -> tuple[np.ndarray, np.ndarray]:
+        """(6,) levels and (6,) fractions of the object called ``name`` of ``scene``."""
+        i = scene.index(name)
+        return self.levels[i], self.fractions[i]
+
+    def as_dict(self, scene: "Scene", name: str) -> dict[str, int]:
+        """Face name -> level of the object called ``name`` (the original's ``collided_sides``)."""
+        levels, _ = self.of(scene, name)
+        return {face: int(level) for face, level in zip(FACES, levels)}
+
+
+def default_tolerance(unit: str) -> float:
+    """The original's 3 mm expressed in ``unit`` (3.0 mm, 0.3 cm, 0.003 m)."""
+    return DEFAULT_TOLERANCE_MM * UNITS["mm"] / UNITS[check_unit(unit)]
+
+
+def analyse_contacts(scene: "Scene", method: str = "exact", tolerance: float | None = None) -> Contacts:
+    """Blocked sides of every object of ``scene``, ``method`` "exact" or "legacy".
+
+    ``tolerance`` is in scene units; None means :func:`default_tolerance` of the
+    scene's unit. Face names follow the scene's up axis. Raises UsageError for
+    an unknown method or a negative / non-finite tolerance.
+    """
+    if method not in METHODS:
+        raise UsageError(f"unknown contact method {method!r}; methods are {', '.join(METHODS)}")
+    tol = default_tolerance(scene.unit) if tolerance is None else check_tolerance(tolerance)
+    meshes = [(to_canonical(o.vertices, scene.up), o.faces) for o in scene.objects]
+    if method == "legacy":
+        levels, fractions = legacy_contacts(meshes, tol)
+    else:
+        levels, fractions = exact_contacts(meshes, tol)
+    return Contacts(levels=levels, fractions=fractions, method=method, tolerance=tol)
+
+
+def check_tolerance(tolerance) -> float:
+    """Return ``tolerance`` as a float if it is finite and >= 0, else raise UsageError."""
+    try:
+        tol = float(tolerance)
+    except (TypeError, ValueError):
+        raise UsageError(f"contact tolerance must be a number of scene units, got {tolerance!r}") from None
+    if not np.isfinite(tol) or tol < 0.0:
+        raise UsageError(f"contact tolerance must be finite and >= 0 scene units, got {tolerance!r}")
+    return tol
+
+
+def levels_from_counts(blocked, total) -> tuple[np.ndarray, np.ndarray]:
+    """Levels (0/1/2) and fractions from blocked and total counts, same shapes.
+
+    A side with no area (total 0) is level 0, fraction 0.
+    """
+    blocked = np.asarray(blocked)
+    total = np.asarray(total)
+    fractions = np.where(total > 0, blocked / np.maximum(total, 1), 0.0).astype(np.float64)
+    levels = np.where(blocked == 0, 0, np.where(blocked == total, 2, 1)).astype(np.int64)
+    return levels, fractions
+
+
+# --------------------------------------------------------------------------- legacy
+
+
+def aabb_legacy(vertices) -> tuple[np.ndarray, np.ndarray]:
+    """(3,) centre and (3,) half size the original's way: (min+max)/2 and |min-max|/2."""
+    v = np.asarray(vertices, dtype=np.float64)
+    lo, hi = v.min(axis=0), v.max(axis=0)
+    return (lo + hi) / 2.0, np.abs(lo - hi) / 2.0
+
+
+def centroids_legacy(vertices, faces) -> np.ndarray:
+    """(m, 3) triangle centroids summed in the original's order: (((0.0 + v0) + v1) + v2) / 3."""
+    t = np.asarray(vertices, dtype=np.float64)[np.asarray(faces, dtype=np.int64)]
+    return (((0.0 + t[:, 0]) + t[:, 1]) + t[:, 2]) / 3.0
+
+
+def side_members_legacy(centroids) -> np.ndarray:
+    """(6, m) bool: the triangles of each side, FACES order, canonical frame.
+
+    A side holds every triangle whose centroid equals the extreme centroid
+    coordinate along the side's axis (max for top/front/right, min for the
+    others), compared exactly as the original does.
+    """
+    c = np.asarray(centroids, dtype=np.float64)
+    members = np.zeros((6, len(c)), dtype=bool)
+    for face in range(6):
+        coord = c[:, _FACE_AXIS[face]]
+        extreme = coord.max() if _FACE_SIGN[face] > 0 else coord.min()
+        members[face] = coord == extreme
+    return members
+
+
+def legacy_contacts(meshes: Sequence[tuple[np.ndarray, np.ndarray]], tolerance: float):
+    """The original tool's collided sides.
+
+    meshes    : sequence of (vertices (n, 3) float, faces (m, 3) int), canonical frame
+    tolerance : the original's ``min_distance``, same units as the vertices
+    Returns levels (n_objects, 6) int64 and fractions (n_objects, 6) float64, FACES order.
+    """
+    tol = check_tolerance(tolerance)
+    boxes = [aabb_legacy(v) for v, _ in meshes]
+    centres = np.array([b[0] for b in boxes]).reshape(-1, 3)
+    halves = np.array([b[1] for b in boxes]).reshape(-1, 3)
+    # aabb_intersect: abs(pos1 - pos2) < (half1 + half2) + min_distance on every axis
+    near = np.all(np.abs(centres[:, None] - centres[None]) < (halves[:, None] + halves[None]) + tol, axis=2)
+    np.fill_diagonal(near, False)
+    levels = np.zeros((len(meshes), 6), dtype=np.int64)
+    fractions = np.zeros((len(meshes), 6), dtype=np.float64)
+    for a, (vertices, faces) in enumerate(meshes):
+        cent = centroids_legacy(vertices, faces)
+        collided = np.zeros(len(cent), dtype=bool)
+        for b in np.flatnonzero(near[a]):
+            # aabb_intersect_vertex: abs(pos - vertex) < half + min_distance on every axis
+            collided |= np.all(np.abs(centres[b] - cent) < halves[b] + tol, axis=1)
+        members = side_members_legacy(cent)
+        levels[a], fractions[a] = levels_from_counts((members & collided).sum(axis=1), members.sum(axis=1))
+    return levels, fractions
+
+
+# --------------------------------------------------------------------------- exact
+
+
+@dataclass(frozen=True)
+class _Mesh:
+    """One object prepared for ray casting, canonical frame.
+
+    tris       : (m, 3, 3) float64 corners
+    lo, hi     : (3,) AABB corners
+    tri_lo/hi  : (m, 3) per-triangle bounds
+    closed     : every edge (vertices welded by position) is shared by exactly two triangles
+    """
+
+    tris: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+    tri_lo: np.ndarray
+    tri_hi: np.ndarray
+    closed: bool
+
+
+def _prepare(vertices, faces) -> _Mesh:
+    """Triangles, bounds and closedness of one canonical-frame mesh."""
+    v = np.asarray(vertices, dtype=np.float64).reshape(-1, 3)
+    f = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
+    tris = v[f]
+    return _Mesh(
+        tris=tris,
+        lo=v.min(axis=0) if len(v) else np.zeros(3),
+        hi=v.max(axis=0) if len(v) else np.zeros(3),
+        tri_lo=tris.min(axis=1),
+        tri_hi=tris.max(axis=1),
+        closed=is_closed(v, f),
+    )
+
+
+def is_closed(vertices, faces) -> bool:
+    """True if every edge of the mesh belongs to exactly two triangles, vertices
+    with equal coordinates counted as one (so the crossings of a line with the
+    mesh have a well-defined parity). vertices (n, 3), faces (m, 3)."""
+    f = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
+    if len(f) == 0:
+        return False
+    if _edges_paired(f):
+        return True
+    return _edges_paired(_weld(np.asarray(vertices, dtype=np.float64))[f])
+
+
+def _weld(vertices) -> np.ndarray:
+    """(n,) int: one label per distinct coordinate triple of ``vertices`` (n, 3)."""
+    order = np.lexsort(vertices.T[::-1])
+    ordered = vertices[order]
+    new = np.r_[True, np.any(ordered[1:] != ordered[:-1], axis=1)]
+    labels = np.empty(len(vertices), dtype=np.int64)
+    labels[order] = np.cumsum(new) - 1
+    return labels
+
+
+def _edges_paired(faces) -> bool:
+    """True if every undirected edge of ``faces`` (m, 3) int occurs exactly twice."""
+    a = faces.reshape(-1)
+    b = faces[:, [1, 2, 0]].reshape(-1)
+    lo, hi = np.minimum(a, b), np.maximum(a, b)
+    keep = lo != hi
+    if not keep.any():
+        return False
+    codes = np.sort(lo[keep] * (int(hi.max()) + 1) + hi[keep])
+    starts = np.flatnonzero(np.r_[True, codes[1:] != codes[:-1], True])
+    return bool(np.all(np.diff(starts) == 2))
+
+
+@dataclass(frozen=True)
+class SideGrid:
+    """Sample points over a side rectangle, canonical frame.
+
+    Axis ``k`` is the direction of the sample lines, ``u`` < ``v`` the in-plane
+    axes; sample (i, j) is at (u, v) = origin + (i + offset[0], j + offset[1]) * cell,
+    for 0 <= i < shape[0], 0 <= j < shape[1]; its flat cell index is i * shape[1] + j.
+    """
+
+    k: int
+    u: int
+    v: int
+    origin: tuple[float, float]
+    cell: tuple[float, float]
+    shape: tuple[int, int]
+    offset: tuple[float, float] = _SAMPLE_OFFSET
+
+    @property
+    def size(self) -> int:
+        """Number of cells."""
+        return self.shape[0] * self.shape[1]
+
+
+def side_grid(lo, hi, k: int, resolution: int = RESOLUTION, offset=_SAMPLE_OFFSET) -> SideGrid:
+    """Square-ish grid over the box [lo, hi] seen along canonical axis ``k``,
+    ``resolution`` cells on its long edge."""
+    u, v = [a for a in range(3) if a != k]
+    lengths = np.array([hi[u] - lo[u], hi[v] - lo[v]], dtype=np.float64)
+    step = lengths.max() / resolution if lengths.max() > 0 else 1.0
+    shape = np.maximum(1, np.round(lengths / step)).astype(int)
+    cell = np.where(lengths > 0, lengths / shape, 1.0)
+    return SideGrid(k, u, v, (float(lo[u]), float(lo[v])), (float(cell[0]), float(cell[1])),
+                 (int(shape[0]), int(shape[1])), (float(offset[0]), float(offset[1])))
+
+
+def _edge(au, av, bu, bv):
+    """Edge a->b in canonical form: start point and direction of the
+    lexicographically ordered endpoints, and s = +1/-1 if a->b keeps/reverses
+    that order. Shared edges of two triangles then give bit-identical values."""
+    swap = (au > bu) | ((au == bu) & (av > bv))
+    pu, pv = np.where(swap, bu, au), np.where(swap, bv, av)
+    du, dv = np.where(swap, au - bu, bu - au), np.where(swap, av - bv, bv - av)
+    return pu, pv, du, dv, np.where(swap, -1.0, 1.0)
+
+
+def _index_range(lo, hi, origin: float, cell: float, offset: float, n: int):
+    """First index and count of the samples origin + (i + offset) * cell within [lo, hi]."""
+    first = np.ceil((lo - origin) / cell - offset).clip(0, n).astype(np.int64)
+    last = np.floor((hi - origin) / cell - offset).clip(-1, n - 1).astype(np.int64)
+    return first, np.maximum(last - first + 1, 0)
+
+
+def _expand(count):
+    """For runs of lengths ``count`` (r,): the run of every element and its place in the run."""
+    run = np.repeat(np.arange(len(count)), count)
+    place = np.arange(len(run), dtype=np.int64) - np.repeat(np.cumsum(count) - count, count)
+    return run, place
+
+
+def ray_crossings(tris, grid: SideGrid, bounds=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Where the grid's sample lines (parallel to axis ``grid.k``) cross triangles.
+
+    tris   : (m, 3, 3) float64, canonical frame
+    bounds : optional (lo, hi), each (m, 3), the triangles' bounds (saves recomputing them)
+    Returns cell (p,) int64 flat index i * shape[1] + j, depth (p,) float64 coordinate along
+    ``grid.k`` of the crossing, tri (p,) int64 index of the triangle crossed.
+
+    Each triangle is scanned column by column (its v-span on every sample
+    column, one cell of margin), then every candidate sample is tested with
+    edge functions in canonical edge form and a top-left tie rule: a sample
+    exactly on an edge belongs to the triangle on the side of a fixed
+    infinitesimal perturbation of the sample, so a line through a shared edge
+    or vertex of a closed mesh crosses it exactly once. Triangles seen
+    edge-on are skipped.
+    """
+    tris = np.asarray(tris, dtype=np.float64).reshape(-1, 3, 3)
+    lo, hi = (tris.min(axis=1), tris.max(axis=1)) if bounds is None else bounds
+    k, u, v = grid.k, grid.u, grid.v
+    (u0, v0), (cu, cv), (nu, nv), (ou, ov) = grid.origin, grid.cell, grid.shape, grid.offset
+    i_lo, wi = _index_range(lo[:, u], hi[:, u], u0, cu, ou, nu)
+    j_lo, wj = _index_range(lo[:, v], hi[:, v], v0, cv, ov, nv)
+    keep = np.flatnonzero(wi * wj)
+    t = tris[keep]
+    tu, tv, tk = t[:, :, u], t[:, :, v], t[:, :, k]
+    area = (tu[:, 1] - tu[:, 0]) * (tv[:, 2] - tv[:, 0]) - (tv[:, 1] - tv[:, 0]) * (tu[:, 2] - tu[:, 0])
+    facing = area != 0.0
+    keep, tu, tv, tk, area = keep[facing], tu[facing], tv[facing], tk[facing], area[facing]
+    # depth on the triangle's plane: tk0 + gu (su - tu0) + gv (sv - tv0)
+    e1u, e1v, e1k = tu[:, 1] - tu[:, 0], tv[:, 1] - tv[:, 0], tk[:, 1] - tk[:, 0]
+    e2u, e2v, e2k = tu[:, 2] - tu[:, 0], tv[:, 2] - tv[:, 0], tk[:, 2] - tk[:, 0]
+    plane = (tu[:, 0], tv[:, 0], tk[:, 0], (e1k * e2v - e2k * e1v) / area, (e2k * e1u - e1k * e2u) / area)
+    o = np.sign(area)
+    edges = []
+    for a, b in ((1, 2), (2, 0), (0, 1)):
+        qu, qv, du, dv, sw = _edge(tu[:, a], tv[:, a], tu[:, b], tv[:, b])
+        # (eu, ev): the edge's direction with the triangle on its left; bit-exactly
+        # the negation of the neighbour's across a shared edge
+        edges.append((qu, qv, o * sw * du, o * sw * dv))
+    # columns: one row per (triangle, sample column), with the triangle's v-span there
+    col_tri, place = _expand(wi[keep])
+    col_i = i_lo[keep][col_tri] + place
+    su = u0 + (col_i + ou) * cu
+    v_lo, v_hi = tv.min(axis=1)[col_tri], tv.max(axis=1)[col_tri]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for qu, qv, eu, ev in edges:
+            eu_c = eu[col_tri]
+            at = qv[col_tri] + ev[col_tri] * (su - qu[col_tri]) / eu_c
+            v_lo = np.where(eu_c > 0, np.maximum(v_lo, at), v_lo)
+            v_hi = np.where(eu_c < 0, np.minimum(v_hi, at), v_hi)
+    col_j, col_n = _index_range(v_lo - cv, v_hi + cv, v0, cv, ov, nv)
+    cells, depths, hits = [], [], []
+    for part in _chunks(col_n, _MAX_PAIRS):
+        run, place = _expand(col_n[part])
+        cols = part[run]
+        c, d, h = _test_samples(col_tri[cols], col_i[cols], col_j[cols] + place, edges, plane, grid)
+        cells.append(c)
+        depths.append(d)
+        hits.append(keep[h])
+    if not cells:
+        empty = np.zeros(0, dtype=np.int64)
+        return empty, np.zeros(0), empty
+    return np.concatenate(cells), np.concatenate(depths), np.concatenate(hits)
+
+
+#: Candidate samples tested at once by :func:`ray_crossings` (bounds memory).
+_MAX_PAIRS = 1 << 20
+
+
+def _chunks(count, limit: int):
+    """Index arrays splitting range(len(count)) into runs of at most ``limit`` total count
+    (a single element may exceed it)."""
+    if len(count) == 0:
+        return []
+    ends = np.cumsum(count)
+    if ends[-1] <= limit:
+        return [np.arange(len(count))]
+    cuts = np.searchsorted(ends, np.arange(limit, ends[-1], limit), side="right")
+    bounds = np.unique(np.r_[0, cuts, len(count)])
+    return [np.arange(a, b) for a, b in zip(bounds[:-1], bounds[1:]) if b > a]
+
+
+def _test_samples(tri, i, j, edges, plane, grid: SideGrid):
+    """Keep the candidate samples (i, j) (p,) that lie in triangle ``tri`` (p,);
+    returns their flat cells, crossing depths and triangles."""
+    (u0, v0), (cu, cv), (ou, ov) = grid.origin, grid.cell, grid.offset
+    su = u0 + (i + ou) * cu
+    sv = v0 + (j + ov) * cv
+    inside = np.ones(len(tri), dtype=bool)
+    for qu, qv, eu, ev in edges:
+        eu, ev = eu[tri], ev[tri]
+        w = eu * (sv - qv[tri]) - ev * (su - qu[tri])
+        top_left = (ev < 0) | ((ev == 0) & (eu > 0))
+        inside &= (w > 0) | ((w == 0) & top_left)
+    tri, su, sv = tri[inside], su[inside], sv[inside]
+    pu, pv, pk, gu, gv = plane
+    depth = pk[tri] + gu[tri] * (su - pu[tri]) + gv[tri] * (sv - pv[tri])
+    return (i * grid.shape[1] + j)[inside], depth, tri
+
+
+def _surface(cell, depth, size: int, sign: int) -> np.ndarray:
+    """(size,) outermost crossing per cell along +axis (sign 1) or -axis (-1); NaN where none."""
+    out = np.full(size, -np.inf)
+    np.maximum.at(out, cell, sign * depth)
+    return np.where(np.isfinite(out), sign * out, np.nan)
+
+
+def _blocked_cells(surface, cell, depth, owner, closed, sign: int, tol: float, margins) -> np.ndarray:
+    """(size,) bool: the cells of a side that a neighbour blocks.
+
+    surface : (size,) the object's surface coordinate per cell, NaN off the side
+    cell, depth, owner : (p,) the neighbours' crossings; owner indexes ``closed``
+    closed  : (n_owners,) bool, which owners are closed meshes
+    margins : (coplanar, slack) in the same units as ``tol``
+
+    Outward distance t = sign * (depth - surface). A closed neighbour blocks a
+    cell when its interior meets the outward segment (coplanar, tol]: some
+    crossing lies in it, or the point at t = coplanar is inside (odd number of
+    crossings beyond it). So a floor under a box blocks, a box deep inside
+    another is blocked, and a neighbour whose face is merely coplanar with
+    this side (material on the inner side only) does not. An open neighbour
+    has no inside: any crossing with -slack <= t <= tol blocks.
+    """
+    coplanar, slack = margins
+    size = len(surface)
+    t = sign * (depth - surface[cell])
+    valid = np.isfinite(t)
+    cell, owner, t = cell[valid], owner[valid], t[valid]
+    shut = closed[owner]
+    blocked = np.zeros(size, dtype=bool)
+    hit = np.where(shut, (t > coplanar) & (t <= tol), (t >= -slack) & (t <= tol))
+    blocked[cell[hit]] = True
+    beyond = shut & (t > coplanar)
+    if beyond.any():
+        pairs, counts = np.unique(cell[beyond] * len(closed) + owner[beyond], return_counts=True)
+        blocked[pairs[counts % 2 == 1] // len(closed)] = True
+    return blocked & np.isfinite(surface)
+
+
+def exact_contacts(meshes: Sequence[tuple[np.ndarray, np.ndarray]], tolerance: float,
+                   resolution: int = RESOLUTION) -> tuple[np.ndarray, np.ndarray]:
+    """Blocked sides measured on the meshes (see the module docstring).
+
+    meshes     : sequence of (vertices (n, 3) float, faces (m, 3) int), canonical frame
+    tolerance  : contact distance along a side's normal, same units as the vertices
+    resolution : grid cells on the long edge of each side's rectangle
+    Returns levels (n_objects, 6) int64 and fractions (n_objects, 6) float64, FACES order.
+    """
+    tol = check_tolerance(tolerance)
+    if int(resolution) < 1:
+        raise UsageError(f"contact grid resolution must be >= 1 cells, got {resolution!r}")
+    pack = _Pack.of([_prepare(v, f) for v, f in meshes])
+    n = len(pack.closed)
+    levels = np.zeros((n, 6), dtype=np.int64)
+    fractions = np.zeros((n, 6), dtype=np.float64)
+    near = np.all((pack.lo[:, None] <= pack.hi[None] + tol) & (pack.lo[None] <= pack.hi[:, None] + tol), axis=2)
+    np.fill_diagonal(near, False)
+    for a in range(n):
+        coplanar, slack = _margins(tol, pack.lo[a], pack.hi[a])
+        # the object itself (owner 0) and the neighbours within tol of its AABB (owners 1...)
+        ids = np.r_[a, np.flatnonzero(near[a])]
+        owner, place = _expand(pack.start[ids + 1] - pack.start[ids])
+        idx = pack.start[ids][owner] + place
+        t_lo, t_hi = pack.tri_lo[idx], pack.tri_hi[idx]
+        over = (t_hi >= pack.lo[a]) & (t_lo <= pack.hi[a])
+        reach = (t_hi >= pack.lo[a] - tol - slack) & (t_lo <= pack.hi[a] + tol + slack)
+        closed = pack.closed[ids]
+        for k in range(3):
+            u, v = [d for d in range(3) if d != k]
+            # triangles over the side rectangle; of an open neighbour only those within
+            # reach along k (a closed one needs all, for the parity of its crossings)
+            sel = np.flatnonzero(over[:, u] & over[:, v] & (closed[owner] | reach[:, k]))
+            grid = side_grid(pack.lo[a], pack.hi[a], k, int(resolution))
+            cell, depth, tri = ray_crossings(pack.tris[idx[sel]], grid, (t_lo[sel], t_hi[sel]))
+            who = owner[sel][tri]
+            mine = who == 0
+            for face in np.flatnonzero(_FACE_AXIS == k):
+                sign = int(_FACE_SIGN[face])
+                surface = _surface(cell[mine], depth[mine], grid.size, sign)
+                blocked = _blocked_cells(surface, cell[~mine], depth[~mine], who[~mine], closed, sign, tol,
+                                         (coplanar, slack))
+                levels[a, face], fractions[a, face] = levels_from_counts(blocked.sum(), np.isfinite(surface).sum())
+    return levels, fractions
+
+
+@dataclass(frozen=True)
+class _Pack:
+    """All objects' triangles in one array; object i owns rows start[i]:start[i + 1]."""
+
+    tris: np.ndarray
+    tri_lo: np.ndarray
+    tri_hi: np.ndarray
+    start: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+    closed: np.ndarray
+
+    @classmethod
+    def of(cls, meshes: Sequence[_Mesh]) -> "_Pack":
+        sizes = [len(m.tris) for m in meshes]
+        def cat(parts, shape):
+            return np.concatenate(parts) if parts else np.zeros(shape)
+        return cls(
+            tris=cat([m.tris for m in meshes], (0, 3, 3)),
+            tri_lo=cat([m.tri_lo for m in meshes], (0, 3)),
+            tri_hi=cat([m.tri_hi for m in meshes], (0, 3)),
+            start=np.r_[0, np.cumsum(sizes, dtype=np.int64)].astype(np.int64),
+            lo=np.array([m.lo for m in meshes]).reshape(-1, 3),
+            hi=np.array([m.hi for m in meshes]).reshape(-1, 3),
+            closed=np.array([m.closed for m in meshes], dtype=bool),
+        )
+
+
+def _margins(tol: float, lo, hi) -> tuple[float, float]:
+    """(coplanar, slack) for the object with AABB [lo, hi]: COPLANAR and INWARD_SLACK times
+    ``tol``, at least a rounding-size length relative to the object's coordinates."""
+    eps = _RELATIVE_EPS * float(np.abs(np.concatenate([lo, hi])).max())
+    return max(COPLANAR * tol, eps), max(INWARD_SLACK * tol, eps)
