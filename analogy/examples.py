@@ -1,0 +1,96 @@
+"""Taught examples: a target's box, its side contacts, and per operation a point and a vector.
+
+An :class:`Example` is what the knowledge base stores and the scorer reads.
+Coordinates are in the example's own scene frame and units (``unit``, ``up``);
+:meth:`Example.canonical_box` and :func:`example_arrays` convert to the
+canonical frame (y-up, front = +z) that scoring and transfer work in.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .boxes import Box
+from .frames import FACES, half_sizes_to_canonical
+
+#: The manipulation operations, in the order they are taught and reported.
+OPERATIONS: tuple[str, ...] = ("push", "pull", "spatula")
+
+#: Where an example came from.
+ORIGINS: tuple[str, ...] = ("taught", "imported", "simulated")
+
+
+@dataclass(frozen=True)
+class Operation:
+    """A manipulation point (3,) and force direction (3,), scene units and scene frame."""
+
+    point: np.ndarray
+    vector: np.ndarray
+
+    def __post_init__(self):
+        object.__setattr__(self, "point", np.asarray(self.point, dtype=np.float64).reshape(3))
+        object.__setattr__(self, "vector", np.asarray(self.vector, dtype=np.float64).reshape(3))
+
+
+@dataclass(frozen=True)
+class Example:
+    """One taught target.
+
+    center, half_size : (3,) float64, the target's AABB, scene frame and units
+    levels            : (6,) int64, 0 none / 1 partial / 2 full per face (FACES order)
+    fractions         : (6,) float64, blocked fraction of each face's area
+    operations        : op name -> Operation, or None where the operation makes no sense
+    """
+
+    scene: str
+    target: str
+    center: np.ndarray
+    half_size: np.ndarray
+    levels: np.ndarray
+    fractions: np.ndarray
+    operations: dict = field(default_factory=dict)
+    unit: str = "mm"
+    up: str = "y"
+    scene_path: str = ""
+    scene_sha256: str = ""
+    contact_method: str = "exact"
+    origin: str = "taught"
+    origin_detail: str = ""
+    id: int | None = None
+
+    def __post_init__(self):
+        for name, shape, dtype in (
+            ("center", (3,), np.float64),
+            ("half_size", (3,), np.float64),
+            ("levels", (6,), np.int64),
+            ("fractions", (6,), np.float64),
+        ):
+            value = np.asarray(getattr(self, name), dtype=dtype).reshape(shape)
+            value.flags.writeable = False
+            object.__setattr__(self, name, value)
+        ops = {op: self.operations.get(op) for op in OPERATIONS}
+        object.__setattr__(self, "operations", ops)
+
+    @property
+    def box(self) -> Box:
+        """The target's AABB in its scene frame."""
+        return Box(self.center, self.half_size)
+
+    def canonical_box(self) -> Box:
+        """The target's AABB in the canonical frame (same units)."""
+        return self.box.to_canonical(self.up)
+
+    def contact_dict(self) -> dict[str, int]:
+        """Face name -> contact level."""
+        return {face: int(level) for face, level in zip(FACES, self.levels)}
+
+
+def example_arrays(examples) -> tuple[np.ndarray, np.ndarray]:
+    """Stack examples for the scorer: levels (N, 6) int64 and canonical half sizes (N, 3) float64."""
+    if not examples:
+        return np.zeros((0, 6), dtype=np.int64), np.zeros((0, 3))
+    levels = np.stack([e.levels for e in examples])
+    halves = np.stack([half_sizes_to_canonical(e.half_size, e.up) for e in examples])
+    return levels, halves

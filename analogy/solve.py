@@ -1,0 +1,163 @@
+"""The analogy pipeline: analyse a target, score it against examples, transfer their knowledge.
+
+:func:`solve` takes a loaded scene, the target's name and a list of taught
+:class:`~analogy.examples.Example` and returns a :class:`Solution`: the top
+source examples x top rotations, each with the transferred point (on the
+target's box), the point moved onto the target's mesh, and the vector, per
+operation, in the target scene's units and frame.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .boxes import Box
+from .contact import analyse_contacts
+from .examples import OPERATIONS, Example, example_arrays
+from .frames import FACES, half_sizes_to_canonical
+from .rotations import NAMES
+from .scene import Scene
+from .scoring import LEGACY, Weights, rank, score_matrix
+from .transfer import closest_surface_points, transfer_to_scene
+
+
+@dataclass(frozen=True)
+class Suggestion:
+    """Where to act and in which direction: (3,) arrays, target scene units and frame.
+
+    point         : on the target's axis-aligned box
+    surface_point : the closest point of the target's mesh to ``point``
+    vector        : force direction, as taught (not normalised)
+    """
+
+    point: np.ndarray
+    surface_point: np.ndarray
+    vector: np.ndarray
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """One ranked mapping of the target onto a taught example."""
+
+    rank: int
+    example: Example
+    rotation: str
+    score: float
+    example_rank: int
+    rotation_rank: int
+    suggestions: dict = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Solution:
+    """The ranked candidates for one target of one scene."""
+
+    scene: Scene
+    target: str
+    box: Box
+    levels: np.ndarray
+    fractions: np.ndarray
+    contact_method: str
+    candidates: tuple[Candidate, ...]
+
+
+def target_contacts(scene: Scene, target: str, method: str = "exact", tolerance: float | None = None):
+    """(levels (6,), fractions (6,)) of one object of ``scene``."""
+    index = scene.index(target)
+    contacts = analyse_contacts(scene, method=method, tolerance=tolerance)
+    return contacts.levels[index], contacts.fractions[index]
+
+
+def solve(
+    scene: Scene,
+    target: str,
+    examples: list[Example],
+    contact_method: str = "exact",
+    tolerance: float | None = None,
+    weights: Weights = LEGACY,
+    top_examples: int = 3,
+    top_rotations: int = 3,
+) -> Solution:
+    """Rank ``examples`` for ``target`` and transfer each candidate's operations onto it."""
+    obj = scene.object(target)
+    levels, fractions = target_contacts(scene, target, contact_method, tolerance)
+    box = obj.box
+    candidates: list[Candidate] = []
+    if examples:
+        ex_levels, ex_halves = example_arrays(examples)
+        scores = score_matrix(levels, half_sizes_to_canonical(box.half_size, scene.up), ex_levels, ex_halves, weights)
+        for match in rank(scores, top_examples=top_examples, top_rotations=top_rotations):
+            example = examples[match.example]
+            candidates.append(
+                Candidate(
+                    rank=match.rank,
+                    example=example,
+                    rotation=NAMES[match.rotation],
+                    score=float(match.score),
+                    example_rank=match.example_rank,
+                    rotation_rank=match.rotation_rank,
+                    suggestions=_transfer_all(example, match.rotation, scene, obj, box),
+                )
+            )
+    return Solution(scene, target, box, levels, fractions, contact_method, tuple(candidates))
+
+
+def _transfer_all(example: Example, rotation: int, scene: Scene, obj, box: Box) -> dict:
+    """op -> Suggestion (or None) for one candidate; surface points in one batch."""
+    moved = {}
+    for op in OPERATIONS:
+        taught = example.operations.get(op)
+        if taught is None:
+            moved[op] = None
+            continue
+        moved[op] = transfer_to_scene(taught.point, taught.vector, example.box, example.up, box, scene.up, rotation)
+    present = [op for op in OPERATIONS if moved[op] is not None]
+    surface = closest_surface_points(np.array([moved[op][0] for op in present]), obj.vertices, obj.faces) if present else []
+    result = {op: None for op in OPERATIONS}
+    for op, snapped in zip(present, surface):
+        result[op] = Suggestion(point=moved[op][0], surface_point=snapped, vector=moved[op][1])
+    return result
+
+
+def _vec(a) -> list[float]:
+    """JSON-friendly list; -0.0 and float noise below 1e-9 printed as 0.0 for stable output."""
+    arr = np.where(np.abs(np.asarray(a, dtype=np.float64)) < 1e-9, 0.0, np.asarray(a, dtype=np.float64))
+    return [float(round(x, 9)) for x in arr]
+
+
+def solution_to_dict(solution: Solution) -> dict:
+    """The JSON shape of ``solve --json`` (scene units, scene frame)."""
+    return {
+        "scene": solution.scene.name,
+        "scene_path": str(solution.scene.path),
+        "target": solution.target,
+        "unit": solution.scene.unit,
+        "up": solution.scene.up,
+        "contact_method": solution.contact_method,
+        "target_box": {"center": _vec(solution.box.center), "half_size": _vec(solution.box.half_size)},
+        "contacts": {f: int(lv) for f, lv in zip(FACES, solution.levels)},
+        "blocked_fraction": {f: float(round(x, 6)) for f, x in zip(FACES, solution.fractions)},
+        "candidates": [_candidate_dict(c) for c in solution.candidates],
+    }
+
+
+def _candidate_dict(c: Candidate) -> dict:
+    suggestions = {}
+    for op in OPERATIONS:
+        s = c.suggestions.get(op)
+        suggestions[op] = None if s is None else {
+            "point": _vec(s.point),
+            "surface_point": _vec(s.surface_point),
+            "vector": _vec(s.vector),
+        }
+    return {
+        "rank": c.rank,
+        "source": {"scene": c.example.scene, "target": c.example.target, "example_id": c.example.id},
+        "rotation": c.rotation,
+        "score": float(round(c.score, 9)),
+        "example_rank": c.example_rank,
+        "rotation_rank": c.rotation_rank,
+        "suggestions": suggestions,
+    }
