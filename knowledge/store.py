@@ -1,0 +1,567 @@
+"""One SQLite file is one knowledge base of taught examples.
+
+:class:`KnowledgeBase` stores :class:`~analogy.examples.Example` records:
+per taught target its scene (deduplicated in ``scenes``), its box, the six
+contact levels and blocked fractions, where it came from, and per operation a
+point and a vector (``operations``; no row = the operation makes no sense).
+Coordinates are stored as given: the example's scene frame and units.
+
+Schema versions live in ``PRAGMA user_version`` and are reached through
+:data:`MIGRATIONS`, a numbered list of SQL scripts applied in order in one
+transaction; a schema change is one more entry. Every write runs in
+``BEGIN IMMEDIATE`` ... ``COMMIT`` and rolls back on any exception (Ctrl-C
+included), so an interrupted teach or import leaves the file as it was. The
+file is in WAL mode with a busy timeout, so several processes may read and
+write it at once.
+
+Example ids are ``INTEGER PRIMARY KEY AUTOINCREMENT``: insertion order is id
+order (the scorer breaks ties by it) and a removed id is never reused.
+
+SQLite writes a REAL without fractional part as an integer on disk, so a
+stored ``-0.0`` reads back as ``0.0``; every other finite float reads back
+bit-identical.
+"""
+
+from __future__ import annotations
+
+import bisect
+import logging
+import math
+import sqlite3
+import time
+from contextlib import contextmanager
+from pathlib import Path
+
+import numpy as np
+
+from analogy.errors import KnowledgeBaseError, UsageError
+from analogy.examples import OPERATIONS, ORIGINS, Example, Operation
+from analogy.frames import FACES, UNITS, UP_AXES
+
+log = logging.getLogger(__name__)
+
+#: ``PRAGMA application_id`` of an Analogy knowledge base ("Anlg").
+APPLICATION_ID = 0x416E6C67
+
+#: How the contact levels of an example were computed (analogy.contact).
+CONTACT_METHODS: tuple[str, ...] = ("legacy", "exact")
+
+#: Seconds a writer waits for another process's transaction before giving up.
+BUSY_TIMEOUT_S = 10.0
+
+_AXES = ("x", "y", "z")
+
+
+# Version 1, frozen: a later change is a new entry in MIGRATIONS, never an edit here.
+# test_store checks that its CHECK lists still agree with UNITS, FACES, ORIGINS, OPERATIONS.
+_V1 = """
+CREATE TABLE scenes (
+    id INTEGER PRIMARY KEY,
+    name TEXT NOT NULL,
+    path TEXT NOT NULL DEFAULT '',
+    sha256 TEXT NOT NULL DEFAULT '',
+    unit TEXT NOT NULL CHECK (unit IN ('mm', 'cm', 'm')),
+    up TEXT NOT NULL CHECK (up IN ('y', 'z')),
+    UNIQUE (name, path, sha256, unit, up)
+);
+CREATE TABLE examples (
+    id INTEGER PRIMARY KEY AUTOINCREMENT,
+    scene_id INTEGER NOT NULL REFERENCES scenes (id),
+    target TEXT NOT NULL,
+    center_x REAL NOT NULL,
+    center_y REAL NOT NULL,
+    center_z REAL NOT NULL,
+    half_x REAL NOT NULL CHECK (half_x >= 0),
+    half_y REAL NOT NULL CHECK (half_y >= 0),
+    half_z REAL NOT NULL CHECK (half_z >= 0),
+    level_top INTEGER NOT NULL CHECK (level_top IN (0, 1, 2)),
+    level_bottom INTEGER NOT NULL CHECK (level_bottom IN (0, 1, 2)),
+    level_front INTEGER NOT NULL CHECK (level_front IN (0, 1, 2)),
+    level_back INTEGER NOT NULL CHECK (level_back IN (0, 1, 2)),
+    level_right INTEGER NOT NULL CHECK (level_right IN (0, 1, 2)),
+    level_left INTEGER NOT NULL CHECK (level_left IN (0, 1, 2)),
+    fraction_top REAL CHECK (fraction_top IS NULL OR fraction_top BETWEEN 0 AND 1),
+    fraction_bottom REAL CHECK (fraction_bottom IS NULL OR fraction_bottom BETWEEN 0 AND 1),
+    fraction_front REAL CHECK (fraction_front IS NULL OR fraction_front BETWEEN 0 AND 1),
+    fraction_back REAL CHECK (fraction_back IS NULL OR fraction_back BETWEEN 0 AND 1),
+    fraction_right REAL CHECK (fraction_right IS NULL OR fraction_right BETWEEN 0 AND 1),
+    fraction_left REAL CHECK (fraction_left IS NULL OR fraction_left BETWEEN 0 AND 1),
+    contact_method TEXT NOT NULL CHECK (contact_method IN ('legacy', 'exact')),
+    origin TEXT NOT NULL CHECK (origin IN ('taught', 'imported', 'simulated')),
+    origin_detail TEXT NOT NULL DEFAULT ''
+);
+CREATE INDEX examples_scene ON examples (scene_id);
+CREATE TABLE operations (
+    example_id INTEGER NOT NULL REFERENCES examples (id) ON DELETE CASCADE,
+    operation TEXT NOT NULL CHECK (operation IN ('push', 'pull', 'spatula')),
+    point_x REAL NOT NULL,
+    point_y REAL NOT NULL,
+    point_z REAL NOT NULL,
+    vector_x REAL NOT NULL,
+    vector_y REAL NOT NULL,
+    vector_z REAL NOT NULL,
+    PRIMARY KEY (example_id, operation)
+) WITHOUT ROWID;
+CREATE TABLE meta (
+    key TEXT PRIMARY KEY,
+    value TEXT NOT NULL
+) WITHOUT ROWID;
+PRAGMA application_id = 1097755751;
+"""
+
+#: MIGRATIONS[i] takes a file from schema version i to i + 1. Append, never edit.
+MIGRATIONS: list[str] = [_V1]
+
+#: The schema version this code writes and reads.
+SCHEMA_VERSION = len(MIGRATIONS)
+
+_EXAMPLE_COLUMNS = (
+    ["scene_id", "target"]
+    + [f"center_{a}" for a in _AXES]
+    + [f"half_{a}" for a in _AXES]
+    + [f"level_{f}" for f in FACES]
+    + [f"fraction_{f}" for f in FACES]
+    + ["contact_method", "origin", "origin_detail"]
+)
+_INSERT_EXAMPLE = (
+    f"INSERT INTO examples ({', '.join(_EXAMPLE_COLUMNS)}) VALUES ({', '.join('?' * len(_EXAMPLE_COLUMNS))})"
+)
+_INSERT_OPERATION = "INSERT INTO operations VALUES (?, ?, ?, ?, ?, ?, ?, ?)"
+
+_OP_COLUMNS = [f"point_{a}" for a in _AXES] + [f"vector_{a}" for a in _AXES]
+# One row per example: 10 text/int columns, then 36 numbers (centre 3, half 3,
+# levels 6, fractions 6, then point 3 + vector 3 per operation).
+_SELECT = (
+    "SELECT e.id, s.name, s.path, s.sha256, s.unit, s.up, e.target, e.contact_method, e.origin, e.origin_detail, "
+    + ", ".join(f"e.{c}" for c in _EXAMPLE_COLUMNS[2:-3])
+    + ", "
+    + ", ".join(f"{op}.{c}" for op in OPERATIONS for c in _OP_COLUMNS)
+    + " FROM examples e JOIN scenes s ON s.id = e.scene_id "
+    + " ".join(
+        f"LEFT JOIN operations {op} ON {op}.example_id = e.id AND {op}.operation = '{op}'" for op in OPERATIONS
+    )
+)
+_N_TEXT = 10
+
+
+def split_statements(script: str) -> list[str]:
+    """The complete SQL statements of ``script``, in order (for running them one by one)."""
+    statements, current = [], ""
+    for line in script.splitlines(keepends=True):
+        current += line
+        if sqlite3.complete_statement(current):
+            statements.append(current.strip())
+            current = ""
+    if current.strip():
+        raise ValueError(f"incomplete SQL statement at the end of a migration: {current.strip()[:60]!r}")
+    return statements
+
+
+def _finite(values, shape) -> bool:
+    arr = np.asarray(values, dtype=np.float64)
+    return arr.shape == shape and bool(np.all(np.isfinite(arr)))
+
+
+def check_example(example: Example) -> Example:
+    """Return ``example`` if the store can keep it, else raise KnowledgeBaseError saying what is wrong."""
+
+    def bad(message):
+        raise KnowledgeBaseError(f"cannot store example of scene {example.scene!r} target {example.target!r}: {message}")
+
+    for name in ("scene", "target", "scene_path", "scene_sha256", "unit", "up", "contact_method", "origin", "origin_detail"):
+        value = getattr(example, name)
+        if not isinstance(value, str):
+            bad(f"{name} must be a string, got {type(value).__name__}")
+        try:
+            value.encode("utf-8")
+        except UnicodeEncodeError:
+            bad(f"{name} {value!r} is not valid Unicode text")
+    if not example.scene:
+        bad("the scene name is empty")
+    if example.unit not in UNITS:
+        bad(f"unit must be one of {', '.join(UNITS)}, got {example.unit!r}")
+    if example.up not in UP_AXES:
+        bad(f"up must be one of {', '.join(UP_AXES)}, got {example.up!r}")
+    if example.contact_method not in CONTACT_METHODS:
+        bad(f"contact_method must be one of {', '.join(CONTACT_METHODS)}, got {example.contact_method!r}")
+    if example.origin not in ORIGINS:
+        bad(f"origin must be one of {', '.join(ORIGINS)}, got {example.origin!r}")
+    if not _finite(example.center, (3,)):
+        bad(f"center must be 3 finite numbers, got {example.center}")
+    if not _finite(example.half_size, (3,)) or np.any(example.half_size < 0):
+        bad(f"half_size must be 3 finite numbers >= 0, got {example.half_size}")
+    if not np.all(np.isin(example.levels, (0, 1, 2))):
+        bad(f"levels must be 0, 1 or 2 per face, got {example.levels}")
+    known = example.fractions[~np.isnan(example.fractions)]
+    if np.any((known < 0) | (known > 1)):
+        bad(f"fractions must lie in [0, 1] (NaN = unknown), got {example.fractions}")
+    for op in OPERATIONS:
+        taught = example.operations.get(op)
+        if taught is None:
+            continue
+        if not isinstance(taught, Operation):
+            bad(f"operation {op!r} must be an Operation or None, got {type(taught).__name__}")
+        if not (_finite(taught.point, (3,)) and _finite(taught.vector, (3,))):
+            bad(f"{op} point and vector must be finite, got {taught.point} and {taught.vector}")
+    return example
+
+
+class KnowledgeBase:
+    """A knowledge base file: open with :meth:`open`, use as a context manager or :meth:`close` it."""
+
+    def __init__(self, path: Path, connection: sqlite3.Connection):
+        """Use :meth:`KnowledgeBase.open`; this wraps an already checked connection."""
+        self.path = path
+        self._conn = connection
+        self._depth = 0
+
+    # -- opening -------------------------------------------------------------------------------
+
+    @classmethod
+    def open(cls, path, create: bool = True) -> "KnowledgeBase":
+        """Open (and with ``create``, create or migrate) the knowledge base at ``path``.
+
+        Raises KnowledgeBaseError naming the file when it is missing (``create=False``),
+        not SQLite, of another schema, or of a newer schema version than this code knows.
+        """
+        path = Path(path)
+        if not create and not path.exists():
+            raise KnowledgeBaseError(
+                f"no knowledge base at {path}; create one by teaching or importing into it "
+                f"(analogy teach SCENE --kb {path}, analogy kb import FILE --kb {path}) "
+                "or with KnowledgeBase.open(path, create=True)"
+            )
+        if path.is_dir():
+            raise KnowledgeBaseError(f"{path} is a folder, not a knowledge base file")
+        if not path.parent.is_dir():
+            raise KnowledgeBaseError(f"cannot create knowledge base {path}: folder {path.parent} does not exist")
+        try:
+            conn = sqlite3.connect(str(path), timeout=BUSY_TIMEOUT_S, isolation_level=None)
+        except sqlite3.Error as exc:
+            raise KnowledgeBaseError(f"cannot open knowledge base {path}: {exc}") from None
+        kb = cls(path, conn)
+        try:
+            conn.execute(f"PRAGMA busy_timeout = {int(BUSY_TIMEOUT_S * 1000)}")
+            conn.execute("PRAGMA foreign_keys = ON")
+            kb._check_and_migrate()
+            kb._apply_journal_mode("delete" if kb.get_meta("journal_mode") == "delete" else "wal")
+        except sqlite3.OperationalError as exc:
+            conn.close()
+            raise KnowledgeBaseError(f"cannot open knowledge base {path}: {exc}") from None
+        except sqlite3.DatabaseError as exc:
+            conn.close()
+            raise KnowledgeBaseError(f"{path} is not a knowledge base (not a readable SQLite file: {exc})") from None
+        except BaseException:
+            conn.close()
+            raise
+        return kb
+
+    def _check_and_migrate(self) -> None:
+        latest = len(MIGRATIONS)
+        version = self._pragma("user_version")
+        if version == latest:
+            self._check_application_id()
+            return
+        self._check_version(version)
+        with self.transaction():
+            version = self._pragma("user_version")  # another process may have migrated meanwhile
+            self._check_version(version)
+            for number in range(version, latest):
+                for statement in split_statements(MIGRATIONS[number]):
+                    self._conn.execute(statement)
+                self._conn.execute(f"PRAGMA user_version = {number + 1}")
+                log.info("migrated %s to knowledge base schema version %d", self.path, number + 1)
+
+    def _pragma(self, name: str) -> int:
+        return int(self._conn.execute(f"PRAGMA {name}").fetchone()[0])
+
+    def _check_application_id(self) -> None:
+        app = self._pragma("application_id")
+        if app != APPLICATION_ID:
+            raise KnowledgeBaseError(
+                f"{self.path} is an SQLite file of another application (application_id {app}), "
+                "not an Analogy knowledge base"
+            )
+
+    def _check_version(self, version: int) -> None:
+        if version > len(MIGRATIONS):
+            raise KnowledgeBaseError(
+                f"{self.path} has knowledge base schema version {version}, newer than the {len(MIGRATIONS)} "
+                "this version of Analogy knows; upgrade Analogy to read it"
+            )
+        if version > 0:
+            self._check_application_id()
+            return
+        tables = [r[0] for r in self._conn.execute("SELECT name FROM sqlite_master WHERE type = 'table'")]
+        if tables:
+            now = self._pragma("user_version")
+            if now != version:  # outside a transaction: another process migrated it just now
+                self._check_version(now)
+                return
+            hint = (
+                "; it looks like an original Analogy database: import it with knowledge.import_legacy"
+                if "TargetAABB" in tables
+                else ""
+            )
+            raise KnowledgeBaseError(
+                f"{self.path} is an SQLite file of unknown schema (tables {', '.join(sorted(tables))}), "
+                f"not an Analogy knowledge base{hint}"
+            )
+
+    def close(self) -> None:
+        """Close the file (idempotent)."""
+        if self._conn is not None:
+            self._conn.close()
+            self._conn = None
+
+    def __enter__(self) -> "KnowledgeBase":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def __repr__(self) -> str:
+        return f"KnowledgeBase({str(self.path)!r})"
+
+    @property
+    def _db(self) -> sqlite3.Connection:
+        if self._conn is None:
+            raise KnowledgeBaseError(f"knowledge base {self.path} is closed")
+        return self._conn
+
+    # -- transactions --------------------------------------------------------------------------
+
+    @contextmanager
+    def transaction(self):
+        """``with kb.transaction():`` groups writes into one all-or-nothing transaction.
+
+        Nested uses join the outer transaction. Any exception (KeyboardInterrupt
+        too) rolls everything back and propagates; SQLite constraint failures
+        become KnowledgeBaseError, a file locked longer than the busy timeout too.
+        """
+        conn = self._db
+        if self._depth:
+            self._depth += 1
+            try:
+                yield conn
+            finally:
+                self._depth -= 1
+            return
+        try:
+            conn.execute("BEGIN IMMEDIATE")
+        except sqlite3.OperationalError as exc:
+            raise KnowledgeBaseError(
+                f"cannot write {self.path}: {exc} (another process kept it locked for over {BUSY_TIMEOUT_S:g} s; "
+                "try again)"
+            ) from None
+        self._depth = 1
+        try:
+            yield conn
+        except BaseException as exc:
+            self._depth = 0
+            if conn.in_transaction:
+                conn.execute("ROLLBACK")
+            if isinstance(exc, sqlite3.IntegrityError):
+                raise KnowledgeBaseError(f"{self.path}: rejected write, nothing was changed: {exc}") from None
+            if isinstance(exc, sqlite3.OperationalError):
+                raise KnowledgeBaseError(f"cannot write {self.path}, nothing was changed: {exc}") from None
+            raise
+        self._depth = 0
+        try:
+            conn.execute("COMMIT")
+        except sqlite3.Error as exc:
+            if conn.in_transaction:
+                conn.execute("ROLLBACK")
+            raise KnowledgeBaseError(f"cannot write {self.path}, nothing was changed: {exc}") from None
+
+    # -- writing -------------------------------------------------------------------------------
+
+    def add(self, example: Example) -> int:
+        """Store ``example`` (its ``id`` is ignored) and return its new id."""
+        return self.add_many([example])[0]
+
+    def add_many(self, examples) -> list[int]:
+        """Store ``examples`` in one transaction (all or nothing); their new ids, in order."""
+        ids = []
+        with self.transaction() as conn:
+            scene_ids: dict[tuple, int] = {}
+            for example in examples:
+                check_example(example)
+                key = (example.scene, example.scene_path, example.scene_sha256, example.unit, example.up)
+                if key not in scene_ids:
+                    scene_ids[key] = self._scene_id(conn, key)
+                ids.append(self._insert(conn, scene_ids[key], example))
+        return ids
+
+    @staticmethod
+    def _scene_id(conn: sqlite3.Connection, key: tuple) -> int:
+        where = "name = ? AND path = ? AND sha256 = ? AND unit = ? AND up = ?"
+        row = conn.execute(f"SELECT id FROM scenes WHERE {where}", key).fetchone()
+        if row is not None:
+            return row[0]
+        return conn.execute("INSERT INTO scenes (name, path, sha256, unit, up) VALUES (?, ?, ?, ?, ?)", key).lastrowid
+
+    @staticmethod
+    def _insert(conn: sqlite3.Connection, scene_id: int, e: Example) -> int:
+        fractions = [None if math.isnan(f) else float(f) for f in e.fractions]
+        values = (
+            [scene_id, e.target]
+            + [float(v) for v in e.center]
+            + [float(v) for v in e.half_size]
+            + [int(v) for v in e.levels]
+            + fractions
+            + [e.contact_method, e.origin, e.origin_detail]
+        )
+        example_id = conn.execute(_INSERT_EXAMPLE, values).lastrowid
+        for op in OPERATIONS:
+            taught = e.operations.get(op)
+            if taught is not None:
+                numbers = [float(v) for v in taught.point] + [float(v) for v in taught.vector]
+                conn.execute(_INSERT_OPERATION, [example_id, op, *numbers])
+        return example_id
+
+    def remove(self, ids=(), scene: str | None = None) -> int:
+        """Remove the examples with ``ids`` and, if ``scene`` is given, all examples of that scene (by name).
+
+        Returns how many were removed. Raises KnowledgeBaseError (and removes
+        nothing) if an id is unknown (listing nearby ids) or the scene has no
+        examples (listing the known scene names).
+        """
+        ids = [int(i) for i in ids]
+        if not ids and scene is None:
+            raise UsageError("nothing to remove: give example ids or a scene name")
+        with self.transaction() as conn:
+            for example_id in ids:
+                if conn.execute("SELECT 1 FROM examples WHERE id = ?", (example_id,)).fetchone() is None:
+                    raise self._missing(example_id)
+            doomed = set(ids)
+            if scene is not None:
+                rows = conn.execute(
+                    "SELECT e.id FROM examples e JOIN scenes s ON s.id = e.scene_id WHERE s.name = ?", (scene,)
+                ).fetchall()
+                if not rows:
+                    known = ", ".join(name for name, _ in self.scenes()) or "(none)"
+                    raise KnowledgeBaseError(f"no examples of scene {scene!r} in {self.path}; known scenes: {known}")
+                doomed.update(r[0] for r in rows)
+            conn.executemany("DELETE FROM examples WHERE id = ?", [(i,) for i in sorted(doomed)])
+            conn.execute("DELETE FROM scenes WHERE id NOT IN (SELECT DISTINCT scene_id FROM examples)")
+        return len(doomed)
+
+    def get_meta(self, key: str, default: str | None = None) -> str | None:
+        """The value stored under ``key`` in the ``meta`` table, or ``default``."""
+        row = self._db.execute("SELECT value FROM meta WHERE key = ?", (key,)).fetchone()
+        return default if row is None else row[0]
+
+    def set_meta(self, key: str, value: str) -> None:
+        """Store ``value`` under ``key`` in the ``meta`` table."""
+        with self.transaction() as conn:
+            conn.execute("INSERT OR REPLACE INTO meta (key, value) VALUES (?, ?)", (key, str(value)))
+
+    def set_journal_mode(self, mode: str) -> None:
+        """Use ``'wal'`` (the default: concurrent readers and writers) or ``'delete'`` from now on.
+
+        The choice is kept in ``meta`` and applied at every open. 'delete' (a
+        rollback journal, no ``-wal`` file beside the database) suits a file that
+        is only ever replaced whole with os.replace, like the default knowledge
+        base; needs no other connection open on the file.
+        """
+        if mode not in ("wal", "delete"):
+            raise UsageError(f"journal mode must be 'wal' or 'delete', got {mode!r}")
+        self.set_meta("journal_mode", mode)
+        self._apply_journal_mode(mode)
+
+    def _apply_journal_mode(self, mode: str) -> None:
+        """Switch to ``mode`` unless already there, retrying while others hold the file.
+
+        Changing the journal mode needs the file to itself and SQLite does not
+        call the busy handler for it, so wait here up to the busy timeout.
+        """
+        deadline = time.monotonic() + BUSY_TIMEOUT_S
+        while self._db.execute("PRAGMA journal_mode").fetchone()[0] != mode:
+            try:
+                got = self._db.execute(f"PRAGMA journal_mode = {mode}").fetchone()[0]
+            except sqlite3.OperationalError as exc:
+                if "locked" not in str(exc) and "busy" not in str(exc):
+                    raise
+                got = None
+            if got == mode:
+                return
+            if time.monotonic() > deadline:
+                raise KnowledgeBaseError(
+                    f"cannot switch {self.path} to journal mode {mode}: other processes keep it open; try again"
+                )
+            time.sleep(0.01)
+
+    # -- reading -------------------------------------------------------------------------------
+
+    def __len__(self) -> int:
+        return self._db.execute("SELECT count(*) FROM examples").fetchone()[0]
+
+    def examples(self) -> list[Example]:
+        """Every example in id order (= insertion order), with ``.id`` set. One query."""
+        return _rows_to_examples(self._db.execute(_SELECT + " ORDER BY e.id").fetchall())
+
+    def get(self, example_id: int) -> Example:
+        """The example with ``example_id``; KnowledgeBaseError listing nearby ids if there is none."""
+        rows = self._db.execute(_SELECT + " WHERE e.id = ?", (int(example_id),)).fetchall()
+        if not rows:
+            raise self._missing(int(example_id))
+        return _rows_to_examples(rows)[0]
+
+    def ids(self) -> list[int]:
+        """All example ids, ascending."""
+        return [r[0] for r in self._db.execute("SELECT id FROM examples ORDER BY id")]
+
+    def scenes(self) -> list[tuple[str, int]]:
+        """(scene name, number of examples) for every scene with examples, by name."""
+        rows = self._db.execute(
+            "SELECT s.name, count(*) FROM examples e JOIN scenes s ON s.id = e.scene_id GROUP BY s.name ORDER BY s.name"
+        )
+        return [(name, count) for name, count in rows]
+
+    def _missing(self, example_id: int) -> KnowledgeBaseError:
+        ids = self.ids()
+        if not ids:
+            return KnowledgeBaseError(f"no example with id {example_id} in {self.path}: it holds no examples")
+        at = bisect.bisect_left(ids, example_id)
+        near = ids[max(0, at - 3) : at + 3]
+        return KnowledgeBaseError(
+            f"no example with id {example_id} in {self.path}; nearby ids: {', '.join(map(str, near))} "
+            f"({len(ids)} examples, ids {ids[0]} to {ids[-1]})"
+        )
+
+
+def _rows_to_examples(rows) -> list[Example]:
+    """Examples from rows of ``_SELECT``: the numbers go through one float64 array."""
+    if not rows:
+        return []
+    numbers = np.array([row[_N_TEXT:] for row in rows], dtype=np.float64)  # None -> NaN
+    center, half, levels, fractions = numbers[:, 0:3], numbers[:, 3:6], numbers[:, 6:12], numbers[:, 12:18]
+    ops = numbers[:, 18:].reshape(len(rows), len(OPERATIONS), 6)
+    present = ~np.isnan(ops[:, :, 0])
+    levels = levels.astype(np.int64)
+    examples = []
+    for i, row in enumerate(rows):
+        operations = {
+            op: Operation(ops[i, k, :3], ops[i, k, 3:]) if present[i, k] else None for k, op in enumerate(OPERATIONS)
+        }
+        examples.append(
+            Example(
+                scene=row[1],
+                target=row[6],
+                center=center[i],
+                half_size=half[i],
+                levels=levels[i],
+                fractions=fractions[i],
+                operations=operations,
+                unit=row[4],
+                up=row[5],
+                scene_path=row[2],
+                scene_sha256=row[3],
+                contact_method=row[7],
+                origin=row[8],
+                origin_detail=row[9],
+                id=row[0],
+            )
+        )
+    return examples

@@ -1,0 +1,277 @@
+"""Readable TOML text of examples that imports back exactly.
+
+One ``[[example]]`` table per example; operations are subtables, absent
+where the operation makes no sense::
+
+    [[example]]
+    scene = "books-shelf"
+    scene_path = "scenes/books-shelf.obj"
+    scene_sha256 = "9f2c..."
+    unit = "mm"
+    up = "y"
+    target = "Object.3"
+    center = [19.998969, 100.000004, 95.750795]
+    half_size = [19.998998, 89.999996, 74.999998]
+    levels = {top = 0, bottom = 2, front = 0, back = 2, right = 2, left = 2}
+    fractions = {top = 0.0, bottom = 1.0, front = 0.0, back = 1.0, right = 1.0, left = 1.0}
+    contact_method = "exact"
+    origin = "taught"
+    origin_detail = ""
+
+    [example.pull]
+    point = [20.0, 190.0, 160.0]
+    vector = [0.0, -1.0, 2.0]
+
+Coordinates are the example's scene frame and units. Floats are written with
+``repr`` so they read back bit-identical; unknown (NaN) fractions are left
+out. Example ids are not written: importing appends new ids in file order.
+When reading, ``scene_path``, ``scene_sha256`` and ``origin_detail`` default
+to "", ``unit`` to mm, ``up`` to y, ``contact_method`` to exact, ``origin``
+to taught and ``fractions`` to unknown; every other key is required and
+unknown keys are errors.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+import tempfile
+import tomllib
+from pathlib import Path
+
+import numpy as np
+
+from analogy.errors import KnowledgeBaseError
+from analogy.examples import OPERATIONS, Example, Operation
+from analogy.frames import FACES
+
+from .store import KnowledgeBase, check_example
+
+HEADER = "# Analogy knowledge base examples (knowledge.textio format; coordinates in each scene's frame and units)\n"
+
+_STRING_KEYS = ("scene", "scene_path", "scene_sha256", "unit", "up", "target")
+_TAIL_KEYS = ("contact_method", "origin", "origin_detail")
+_DEFAULTS = {
+    "scene_path": "",
+    "scene_sha256": "",
+    "unit": "mm",
+    "up": "y",
+    "contact_method": "exact",
+    "origin": "taught",
+    "origin_detail": "",
+}
+_REQUIRED = ("scene", "target", "center", "half_size", "levels")
+_KEYS = (*_STRING_KEYS, "center", "half_size", "levels", "fractions", *_TAIL_KEYS, *OPERATIONS)
+_ESCAPES = {"\\": "\\\\", '"': '\\"', "\b": "\\b", "\t": "\\t", "\n": "\\n", "\f": "\\f", "\r": "\\r"}
+_HEADER_LINE = re.compile(r"^\s*\[\[\s*example\s*\]\]")
+
+# -- writing --------------------------------------------------------------------------------------
+
+
+def toml_string(value: str) -> str:
+    """A TOML basic string for ``value``: quotes, backslashes and control characters escaped."""
+    out = []
+    for ch in value:
+        if ch in _ESCAPES:
+            out.append(_ESCAPES[ch])
+        elif ord(ch) < 0x20 or ord(ch) == 0x7F:
+            out.append(f"\\u{ord(ch):04x}")
+        else:
+            out.append(ch)
+    return '"' + "".join(out) + '"'
+
+
+def toml_float(value) -> str:
+    """``repr`` of a finite float: reads back bit-identical (TOML accepts ``1e+16`` and ``-0.0``)."""
+    value = float(value)
+    if not math.isfinite(value):
+        raise ValueError(f"cannot write non-finite number {value} as an example coordinate")
+    return repr(value)
+
+
+def _array(values) -> str:
+    return "[" + ", ".join(toml_float(v) for v in values) + "]"
+
+
+def _example_text(e: Example) -> str:
+    lines = ["[[example]]"]
+    lines += [f"{key} = {toml_string(getattr(e, key))}" for key in _STRING_KEYS]
+    lines.append(f"center = {_array(e.center)}")
+    lines.append(f"half_size = {_array(e.half_size)}")
+    lines.append("levels = {" + ", ".join(f"{f} = {int(v)}" for f, v in zip(FACES, e.levels)) + "}")
+    known = [f"{f} = {toml_float(v)}" for f, v in zip(FACES, e.fractions) if not math.isnan(v)]
+    lines.append("fractions = {" + ", ".join(known) + "}")
+    lines += [f"{key} = {toml_string(getattr(e, key))}" for key in _TAIL_KEYS]
+    for op in OPERATIONS:
+        taught = e.operations.get(op)
+        if taught is not None:
+            lines += ["", f"[example.{op}]", f"point = {_array(taught.point)}", f"vector = {_array(taught.vector)}"]
+    return "\n".join(lines) + "\n"
+
+
+def dumps(examples) -> str:
+    """TOML text of ``examples`` (ids are not written)."""
+    return HEADER + "".join("\n" + _example_text(e) for e in examples)
+
+
+# -- reading --------------------------------------------------------------------------------------
+
+
+def _number(value, where: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise KnowledgeBaseError(f"{where}: expected a number, got {value!r}")
+    if not math.isfinite(value):
+        raise KnowledgeBaseError(f"{where}: expected a finite number, got {value!r}")
+    return float(value)
+
+
+def _vector3(value, where: str) -> np.ndarray:
+    if not isinstance(value, list) or len(value) != 3:
+        raise KnowledgeBaseError(f"{where}: expected a list of 3 numbers, got {value!r}")
+    return np.array([_number(v, where) for v in value], dtype=np.float64)
+
+
+def _face_table(value, where: str, need_all: bool) -> dict:
+    if not isinstance(value, dict):
+        raise KnowledgeBaseError(f"{where}: expected a table {{top = .., bottom = .., ...}}, got {value!r}")
+    unknown = sorted(set(value) - set(FACES))
+    if unknown:
+        raise KnowledgeBaseError(f"{where}: unknown face {unknown[0]!r}; faces are {', '.join(FACES)}")
+    missing = [f for f in FACES if f not in value]
+    if need_all and missing:
+        raise KnowledgeBaseError(f"{where}: missing face {missing[0]!r}; give all of {', '.join(FACES)}")
+    return value
+
+
+def _levels(value, where: str) -> np.ndarray:
+    table = _face_table(value, where, need_all=True)
+    for face in FACES:
+        level = table[face]
+        if isinstance(level, bool) or not isinstance(level, int) or level not in (0, 1, 2):
+            raise KnowledgeBaseError(f"{where}.{face}: expected 0, 1 or 2, got {level!r}")
+    return np.array([table[f] for f in FACES], dtype=np.int64)
+
+
+def _fractions(value, where: str) -> np.ndarray:
+    table = _face_table(value, where, need_all=False)
+    out = np.full(6, np.nan)
+    for i, face in enumerate(FACES):
+        if face in table:
+            out[i] = _number(table[face], f"{where}.{face}")
+            if not 0.0 <= out[i] <= 1.0:
+                raise KnowledgeBaseError(f"{where}.{face}: expected a fraction in [0, 1], got {table[face]!r}")
+    return out
+
+
+def _operation(value, where: str) -> Operation:
+    if not isinstance(value, dict):
+        raise KnowledgeBaseError(f"{where}: expected a table with point and vector, got {value!r}")
+    keys = set(value)
+    if keys != {"point", "vector"}:
+        extra = sorted(keys - {"point", "vector"})
+        detail = f"unknown key {extra[0]!r}" if extra else f"missing {' and '.join(sorted({'point', 'vector'} - keys))}"
+        raise KnowledgeBaseError(f"{where}: {detail}; an operation has exactly point and vector")
+    return Operation(point=_vector3(value["point"], f"{where}.point"), vector=_vector3(value["vector"], f"{where}.vector"))
+
+
+def _string(table: dict, key: str, where: str) -> str:
+    value = table.get(key, _DEFAULTS.get(key))
+    if not isinstance(value, str):
+        raise KnowledgeBaseError(f"{where}: key {key!r}: expected a string, got {value!r}")
+    return value
+
+
+def example_from_table(table, where: str) -> Example:
+    """One Example from a parsed ``[[example]]`` table; KnowledgeBaseError starting with ``where``."""
+    if not isinstance(table, dict):
+        raise KnowledgeBaseError(f"{where}: expected a table, got {table!r}")
+    unknown = [k for k in table if k not in _KEYS]
+    if unknown:
+        raise KnowledgeBaseError(f"{where}: unknown key {unknown[0]!r}; keys are {', '.join(_KEYS)}")
+    missing = [k for k in _REQUIRED if k not in table]
+    if missing:
+        raise KnowledgeBaseError(f"{where}: missing key {missing[0]!r}")
+    example = Example(
+        scene=_string(table, "scene", where),
+        target=_string(table, "target", where),
+        center=_vector3(table["center"], f"{where}: key 'center'"),
+        half_size=_vector3(table["half_size"], f"{where}: key 'half_size'"),
+        levels=_levels(table["levels"], f"{where}: key 'levels'"),
+        fractions=_fractions(table.get("fractions", {}), f"{where}: key 'fractions'"),
+        operations={op: _operation(table[op], f"{where}: [example.{op}]") for op in OPERATIONS if op in table},
+        **{key: _string(table, key, where) for key in ("scene_path", "scene_sha256", "unit", "up", *_TAIL_KEYS)},
+    )
+    try:
+        return check_example(example)
+    except KnowledgeBaseError as exc:
+        raise KnowledgeBaseError(f"{where}: {exc}") from None
+
+
+def loads(text: str, path=None) -> list[Example]:
+    """The examples of TOML ``text`` (from file ``path``, named in errors), in order.
+
+    Raises KnowledgeBaseError naming the file, the example's number (1-based)
+    and line, and the key at fault.
+    """
+    name = str(path) if path is not None else "<text>"
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise KnowledgeBaseError(f"{name}: not valid TOML: {exc}") from None
+    extra = [k for k in data if k != "example"]
+    if extra:
+        raise KnowledgeBaseError(f"{name}: unknown top-level key {extra[0]!r}; examples go in [[example]] tables")
+    tables = data.get("example", [])
+    if not isinstance(tables, list):
+        raise KnowledgeBaseError(f"{name}: 'example' must be an array of tables, written [[example]]")
+    header_lines = [n for n, line in enumerate(text.splitlines(), 1) if _HEADER_LINE.match(line)]
+    if len(header_lines) != len(tables):
+        header_lines = [None] * len(tables)
+    examples = []
+    for i, (table, line) in enumerate(zip(tables, header_lines)):
+        where = f"{name}: example {i + 1}" + (f" (line {line})" if line else "")
+        examples.append(example_from_table(table, where))
+    return examples
+
+
+# -- files ----------------------------------------------------------------------------------------
+
+
+def write_text_atomic(path: Path, text: str) -> None:
+    """Write ``text`` (UTF-8) to ``path`` through a temp file and os.replace: never a half file."""
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def export_file(kb: KnowledgeBase, path) -> int:
+    """Write every example of ``kb`` (id order) as TOML to ``path``; returns how many."""
+    path = Path(path)
+    if not path.parent.is_dir():
+        raise KnowledgeBaseError(f"cannot write {path}: folder {path.parent} does not exist")
+    examples = kb.examples()
+    write_text_atomic(path, dumps(examples))
+    return len(examples)
+
+
+def read_file(path) -> list[Example]:
+    """The examples of the TOML file ``path``; KnowledgeBaseError naming it on any problem."""
+    path = Path(path)
+    try:
+        text = path.read_bytes().decode("utf-8-sig")
+    except FileNotFoundError:
+        raise KnowledgeBaseError(f"no such file: {path}") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise KnowledgeBaseError(f"cannot read {path}: {exc}") from None
+    return loads(text, path)
+
+
+def import_file(kb: KnowledgeBase, path) -> list[int]:
+    """Add the examples of TOML file ``path`` to ``kb`` in one transaction; their new ids."""
+    return kb.add_many(read_file(path))
