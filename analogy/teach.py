@@ -1,0 +1,157 @@
+"""The teach dialogue: pick a target, give a point and a vector per operation, confirm.
+
+:func:`teach_dialogue` asks through two callables, ``ask(prompt) -> str`` and
+``say(text)``, so the CLI can wire it to the terminal or replay an answers
+file, and tests can drive it directly. It returns the taught
+:class:`~analogy.examples.Example`, or None when the person declines to save.
+EOF or Ctrl-C at any prompt propagate (EOFError / KeyboardInterrupt) and the
+caller saves nothing.
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import numpy as np
+
+from .answers import is_none, parse_point, parse_vector
+from .contact import Contacts
+from .errors import AnalogyError, UsageError
+from .examples import OPERATIONS, Example, Operation
+from .frames import FACES, unit_scale
+from .scene import Scene
+
+LEVEL_WORDS = {0: "free", 1: "partial", 2: "full"}
+
+#: A taught point may sit this far (in mm) off the target's box surface, or 2 % of the box diagonal if larger.
+POINT_TOLERANCE_MM = 3.0
+
+
+def blocked_summary(levels) -> str:
+    """'bottom=full back=partial' for the blocked faces of one object, or 'none'."""
+    words = [f"{face}={LEVEL_WORDS[int(lv)]}" for face, lv in zip(FACES, levels) if lv]
+    return " ".join(words) if words else "none"
+
+
+def object_table(scene: Scene, contacts: Contacts) -> str:
+    """A numbered table of the scene's objects: name, size, centre, blocked faces (scene units)."""
+    rows = [f"{'#':>3}  {'name':<16} {'size (' + scene.unit + ')':<26} {'centre':<28} blocked"]
+    for i, obj in enumerate(scene.objects):
+        box = obj.box
+        size = " x ".join(f"{s:.1f}" for s in box.size)
+        centre = ", ".join(f"{c:.1f}" for c in box.center)
+        rows.append(f"{i + 1:>3}  {obj.name:<16} {size:<26} {centre:<28} {blocked_summary(contacts.levels[i])}")
+    return "\n".join(rows)
+
+
+def pick_object(answer: str, scene: Scene) -> str:
+    """Object name for an answer that is a 1-based number from the table or a name."""
+    answer = answer.strip()
+    if answer.isdigit():
+        number = int(answer)
+        if 1 <= number <= len(scene.objects):
+            return scene.objects[number - 1].name
+        raise UsageError(f"there is no object number {number}; choose 1 to {len(scene.objects)}")
+    return scene.object(answer).name
+
+
+def ask_until_valid(ask, say, prompt: str, parse, strict: bool):
+    """Ask until ``parse(answer)`` succeeds; with ``strict`` the first bad answer raises."""
+    while True:
+        answer = ask(prompt)
+        try:
+            return parse(answer)
+        except AnalogyError as exc:
+            if strict:
+                raise UsageError(f"{prompt.strip()} {answer.strip()!r}: {exc}") from None
+            say(f"  {exc}")
+
+
+def check_point_near(point, scene: Scene, target: str) -> np.ndarray:
+    """Return ``point`` if it lies on (or within tolerance of) the target's box surface."""
+    box = scene.object(target).box
+    tolerance = max(POINT_TOLERANCE_MM * unit_scale("mm", scene.unit), 0.02 * float(np.linalg.norm(box.size)))
+    distance = float(box.distance_to_surface(point)[0])
+    if distance > tolerance:
+        raise UsageError(
+            f"that point is {distance:.1f} {scene.unit} from {target}'s surface (at most {tolerance:.1f}); "
+            "give a point on the target, e.g. 'top' or 'front 0.5 0.8'"
+        )
+    return point
+
+
+def teach_dialogue(
+    scene: Scene,
+    contacts: Contacts,
+    ask: Callable[[str], str],
+    say: Callable[[str], None],
+    target: str | None = None,
+    strict: bool = False,
+) -> Example | None:
+    """Run the dialogue; returns the Example to save, or None if declined."""
+    say(object_table(scene, contacts))
+    if target is None:
+        target = ask_until_valid(ask, say, "Target object (number or name): ", lambda a: pick_object(a, scene), strict)
+    else:
+        target = scene.object(target).name
+    index = scene.index(target)
+    box = scene.objects[index].box
+    say(f"Target {target}: blocked {blocked_summary(contacts.levels[index])}")
+    operations = {}
+    for op in OPERATIONS:
+        point = ask_until_valid(
+            ask,
+            say,
+            f"{op} point (x, y, z | face [u v] | edge like front-top | none): ",
+            lambda a: None if is_none(a) else check_point_near(parse_point(a, box, scene.up), scene, target),
+            strict,
+        )
+        if point is None:
+            operations[op] = None
+            continue
+        vector = ask_until_valid(ask, say, f"{op} vector (x, y, z | axis like -z | face name): ", lambda a: parse_vector(a, scene.up), strict)
+        operations[op] = Operation(point=point, vector=vector)
+    example = Example(
+        scene=scene.name,
+        target=target,
+        center=box.center,
+        half_size=box.half_size,
+        levels=contacts.levels[index],
+        fractions=contacts.fractions[index],
+        operations=operations,
+        unit=scene.unit,
+        up=scene.up,
+        scene_path=str(scene.path),
+        scene_sha256=scene.sha256,
+        contact_method=contacts.method,
+        origin="taught",
+    )
+    say(example_summary(example))
+    save = ask_until_valid(ask, say, "Save this example? [y/n]: ", _yes_no, strict)
+    return example if save else None
+
+
+def _yes_no(answer: str) -> bool:
+    word = answer.strip().lower()
+    if word in ("y", "yes"):
+        return True
+    if word in ("n", "no"):
+        return False
+    raise UsageError("answer y or n")
+
+
+def example_summary(example: Example) -> str:
+    """A few lines describing an example, for the teach summary and ``kb show``."""
+    lines = [
+        f"scene {example.scene}  target {example.target}  ({example.unit}, {example.up}-up, contacts: {example.contact_method})",
+        f"  box centre {_fmt(example.center)}  half size {_fmt(example.half_size)}",
+        f"  blocked: {blocked_summary(example.levels)}",
+    ]
+    for op in OPERATIONS:
+        o = example.operations.get(op)
+        lines.append(f"  {op:<8} " + ("none" if o is None else f"point {_fmt(o.point)}  vector {_fmt(o.vector)}"))
+    return "\n".join(lines)
+
+
+def _fmt(values) -> str:
+    return "(" + ", ".join(f"{v:.4g}" for v in np.asarray(values, dtype=np.float64)) + ")"
