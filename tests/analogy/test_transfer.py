@@ -106,7 +106,7 @@ def test_closest_surface_points_agree_with_trimesh():
     mesh = trimesh.creation.icosphere(subdivisions=2, radius=40.0)
     points = rng.normal(size=(50, 3)) * 60
     ours = closest_surface_points(points, mesh.vertices, mesh.faces)
-    theirs, _, _ = trimesh.proximity.closest_point(mesh, points)
+    theirs, _, _ = trimesh.proximity.closest_point_naive(mesh, points)
     assert np.allclose(np.linalg.norm(ours - points, axis=1), np.linalg.norm(theirs - points, axis=1), atol=1e-9)
 
 
