@@ -23,6 +23,7 @@ from analogy.scoring import (
     score_loop,
     score_matrix,
 )
+from tests.test_compat import ORIGINAL_BEST
 
 IDENTICAL_SCORE = 1.0 + 6 * 0.99 + (0.02 + 0.02 + 4 * 0.01)  # 7.02: every face exact, every name matches
 
@@ -395,30 +396,11 @@ _COLUMNS = (
 )
 
 # Best source and rotation for each of the 18 targets of all_scenes.db scored
-# with LEGACY against the other 17 (stored levels and half sizes, ID order).
-# These are *our* results, kept as a regression table; only the
-# books-shelf-2 -> boxes-shelf 'xxxy' case is published by the original, and
-# that one is checked with the scene's levels in test_reference_published_case.
-REFERENCE_BEST = {
-    "books-shelf": ("bread", "i"),
-    "basic-cube": ("boxes-shelf", "i"),
-    "books-shelf-2": ("cans-shelf-4", "i"),
-    "box-corner-2": ("box-corner-3", "yyyx"),
-    "box-corner-3": ("box-corner-2", "xxxy"),
-    "box-corner": ("box-corner-3", "i"),
-    "boxes-shelf-2": ("boxes-shelf", "yyx"),
-    "boxes-shelf": ("boxes-shelf-2", "yyx"),
-    "bread": ("books-shelf", "i"),
-    "bread-2": ("pizza-boxes-freezer-2", "i"),
-    "cans-shelf": ("cans-shelf-2", "i"),
-    "cans-shelf-2": ("cans-shelf", "i"),
-    "cans-shelf-3": ("cans-shelf-4", "i"),
-    "cans-shelf-4": ("cans-shelf-3", "i"),
-    "cans-shelf-5": ("books-shelf", "i"),
-    "pizza-boxes-corner": ("box-corner-3", "yyyx"),
-    "pizza-boxes-freezer": ("books-shelf", "yyx"),
-    "pizza-boxes-freezer-2": ("bread-2", "i"),
-}
+# with LEGACY against the other 17, from the *stored* levels and half sizes.
+# They equal the end-to-end answers (tests/test_compat.py, contacts analysed
+# from the scene files) except for books-shelf-2, whose scene file was edited
+# after recording (see test_reference_published_case).
+REFERENCE_BEST = {**ORIGINAL_BEST, "books-shelf-2": ("cans-shelf-4", "i")}
 
 
 def _load_reference(reference: Path):
