@@ -59,6 +59,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import AnalogyError, TaskFileError
+from .frames import unit_scale
 from .objwrite import DECIMALS, write_mtl, write_obj
 from .scene import SceneObject
 from .task import check_task, load_task
@@ -77,9 +78,10 @@ _SHAPE_KEYS = {
     "cylinder": {"base", "axis", "radius", "height", "segments"},
 }
 
-#: Two faces closer than this (scene units) without touching look like float
-#: noise of a modelling program (the reference scenes have gaps of 0.0004 mm).
-NEAR_GAP = 0.01
+#: Two faces closer than this (mm, converted to the scene's unit) without
+#: touching look like float noise of a modelling program (the reference
+#: scenes have gaps of 0.0004 mm).
+NEAR_GAP_MM = 0.01
 #: Tolerance (scene units) for "touching" and "coplanar": half the written precision.
 TOUCH_TOLERANCE = 0.5 * 10.0**-DECIMALS
 
@@ -374,7 +376,7 @@ def build_meshes(specs) -> list[SceneObject]:
 # --------------------------------------------------------------------------- sanity
 
 
-def physics_problems(objects, static=(), up: str = "y", near_gap: float = NEAR_GAP) -> list[str]:
+def physics_problems(objects, static=(), up: str = "y", near_gap: float | None = None, unit: str = "mm") -> list[str]:
     """What would make ``objects`` a bad start for a physics simulation; [] when none.
 
     Works on the objects' axis-aligned boxes (scene units and frame), which is
@@ -383,12 +385,15 @@ def physics_problems(objects, static=(), up: str = "y", near_gap: float = NEAR_G
 
     - *overlap*: two boxes share a volume (deeper than TOUCH_TOLERANCE on all axes);
     - *near gap*: two boxes that face each other are apart by more than
-      TOUCH_TOLERANCE but less than ``near_gap``: float noise, make them touch;
+      TOUCH_TOLERANCE but less than ``near_gap`` (scene units; default
+      NEAR_GAP_MM in ``unit``): float noise, make them touch;
     - *unsupported*: an object not in ``static`` whose bottom (along -``up``)
       does not lie, within TOUCH_TOLERANCE, on the top of another object
       under it (footprints overlapping with positive area).
     """
     objects = list(objects)
+    if near_gap is None:
+        near_gap = NEAR_GAP_MM * unit_scale("mm", unit)
     up_axis = {"y": 1, "z": 2}[up]
     lower = np.array([o.box.lower for o in objects]).reshape(-1, 3)
     upper = np.array([o.box.upper for o in objects]).reshape(-1, 3)
@@ -420,9 +425,9 @@ def physics_problems(objects, static=(), up: str = "y", near_gap: float = NEAR_G
     return problems
 
 
-def check_scene_physics_sanity(objects, static=(), up: str = "y", path=None) -> None:
+def check_scene_physics_sanity(objects, static=(), up: str = "y", path=None, unit: str = "mm") -> None:
     """Raise TaskFileError listing :func:`physics_problems` of ``objects``, if any."""
-    problems = physics_problems(objects, static=static, up=up)
+    problems = physics_problems(objects, static=static, up=up, unit=unit)
     if problems:
         raise TaskFileError(path or "scene", "the described scene is not physically sane: " + "; ".join(problems))
 
@@ -449,7 +454,7 @@ def build_scene(task_toml_path, out_obj=None) -> Path:
     task = load_task(task_path)
     objects = build_meshes(load_description(task_path))
     check_task(task, [o.name for o in objects])
-    check_scene_physics_sanity(objects, static=task.static, up=task.up, path=task_path)
+    check_scene_physics_sanity(objects, static=task.static, up=task.up, path=task_path, unit=task.unit)
     out_obj = Path(out_obj) if out_obj is not None else task.scene_file
     out_mtl = out_obj.with_suffix(".mtl")
     header = scene_header(task_path)

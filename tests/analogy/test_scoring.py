@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from analogy.errors import AnalogyError, UsageError
-from analogy.rotations import NAMES, index_of
+from analogy.rotations import index_of
 from analogy.scoring import (
     LEGACY,
     Match,
