@@ -101,6 +101,29 @@ def _target(args, scene, task, contacts):
     return ask_until_valid(_ask_terminal, lambda t: print(t, file=sys.stderr), "Target object (number or name): ", lambda a: pick_object(a, scene), strict=False)
 
 
+class Progress:
+    """A one-line progress bar on stderr (redrawn on a terminal, sparse lines otherwise)."""
+
+    def __init__(self, label: str, quiet: bool = False):
+        self.label, self.quiet = label, quiet
+        self.tty = sys.stderr.isatty()
+        self.last = -1
+
+    def __call__(self, done: int, total: int) -> None:
+        if self.quiet or total <= 0:
+            return
+        percent = int(100 * done / total)
+        if self.tty:
+            bar = "#" * (percent * 30 // 100)
+            sys.stderr.write(f"\r{self.label} [{bar:<30}] {done}/{total}")
+            if done == total:
+                sys.stderr.write("\n")
+        elif percent // 10 != self.last // 10 or done == total:
+            sys.stderr.write(f"{self.label}: {done}/{total}\n")
+        self.last = percent
+        sys.stderr.flush()
+
+
 def _fmt(values) -> str:
     return "(" + ", ".join(f"{v:8.2f}" for v in values) + ")"
 
@@ -307,6 +330,14 @@ def cmd_kb_path(args) -> int:
     return EXIT_OK
 
 
+def cmd_generate(args) -> int:
+    from analogy.generate import generate
+
+    paths = generate(args.family, args.count, args.seed, args.out_dir, progress=Progress("generate", args.quiet))
+    print(f"wrote {len(paths)} scene(s) to {args.out_dir}")
+    return EXIT_OK
+
+
 def cmd_build(args) -> int:
     from analogy.builder import build_scene
 
@@ -400,6 +431,19 @@ def build_parser() -> argparse.ArgumentParser:
             q.add_argument("file", help="a TOML file written by kb export")
         elif name == "export":
             q.add_argument("file", nargs="?", help="output file (default: standard output)")
+
+    from analogy.generate import FAMILIES
+
+    p = sub.add_parser("generate", help="write random scenes with task files, deterministic for a seed",
+                       description="Generate physically plausible scenes of a family (or 'all'), each turned about "
+                                   "the up axis by a multiple of 90 degrees, in mm, cm or m; every goal is blocked "
+                                   "at the start.")
+    p.add_argument("family", choices=FAMILIES + ("all",), help="scene family")
+    p.add_argument("out_dir", metavar="OUT_DIR", help="folder to write into (created if missing)")
+    p.add_argument("--count", type=int, default=10, metavar="N", help="number of scenes (default 10)")
+    p.add_argument("--seed", type=int, default=0, metavar="S", help="random seed (default 0)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_generate)
 
     p = sub.add_parser("build", help="write a scene's OBJ/MTL from the description in its task file",
                        description="Build scene meshes from the [build] section of task files.")

@@ -695,14 +695,15 @@ def write_scene(scene: GeneratedScene, out_dir) -> Path:
     return task
 
 
-def generate(family: str, count: int, seed: int, out_dir) -> list[Path]:
+def generate(family: str, count: int, seed: int, out_dir, progress=None) -> list[Path]:
     """Write ``count`` scenes of ``family`` (one of FAMILIES, or ``all``) for ``seed`` into ``out_dir``.
 
     Scene i is ``<family>-<seed>-<i:04d>.toml`` with its ``.obj`` and ``.mtl``
     (``all``: family FAMILIES[i % 6]); existing files of those names are
     replaced, ``out_dir`` is created if missing. Returns the task file paths in
-    order. Raises UsageError for an unknown family, a negative or non-integer
-    count or seed, or a folder that cannot be written.
+    order. ``progress(done, total)``, if given, is called after each scene.
+    Raises UsageError for an unknown family, a negative or non-integer count or
+    seed, or a folder that cannot be written.
     """
     family = _check_family(family, allow_all=True)
     count, seed = _check_count("count", count), _check_count("seed", seed)
@@ -711,7 +712,11 @@ def generate(family: str, count: int, seed: int, out_dir) -> list[Path]:
         out_dir.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise UsageError(f"cannot create the output folder {out_dir}: {exc.strerror or exc}") from None
-    paths = [write_scene(generate_scene(family_of(family, i), seed, i), out_dir) for i in range(count)]
+    paths = []
+    for i in range(count):
+        paths.append(write_scene(generate_scene(family_of(family, i), seed, i), out_dir))
+        if progress is not None:
+            progress(i + 1, count)
     log.info("wrote %d scenes (%s, seed %d) into %s", len(paths), family, seed, out_dir)
     return paths
 
