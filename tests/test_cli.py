@@ -176,3 +176,22 @@ def test_build_writes_the_same_obj_as_shipped(capsys, tmp_path):
     code, out, _ = cli(capsys, "build", task)
     assert code == 0
     assert (tmp_path / "bread.obj").read_bytes() == (SCENES / "bread.obj").read_bytes()
+
+
+def test_generate_writes_deterministic_scenes_that_solve(capsys, tmp_path, kb):
+    first, second = tmp_path / "a", tmp_path / "b"
+    assert cli(capsys, "generate", "all", first, "--count", "6", "--seed", "11", "--quiet")[0] == 0
+    assert cli(capsys, "generate", "all", second, "--count", "6", "--seed", "11", "--quiet")[0] == 0
+    names = sorted(p.name for p in first.iterdir())
+    assert len(names) == 18 and names == sorted(p.name for p in second.iterdir())
+    assert all((first / n).read_bytes() == (second / n).read_bytes() for n in names)
+    task = next(first.glob("cans-shelf-*.toml"))
+    code, out, _ = cli(capsys, "solve", task, "--kb", kb, "--json")
+    assert code == 0 and json.loads(out)["candidates"]
+
+
+def test_generate_rejects_an_unknown_family(capsys, tmp_path):
+    with pytest.raises(SystemExit) as exit_info:
+        run.main(["generate", "nope", str(tmp_path)])
+    assert exit_info.value.code == 2
+    assert "invalid choice" in capsys.readouterr().err
