@@ -1,0 +1,39 @@
+"""Exceptions of the simulation. All are AnalogyError subclasses (the CLI prints one line).
+
+Bad task input raises; a bad *suggestion* (a point inside another object, an
+approach through a shelf) is not an error but a failed TrialResult with a reason.
+"""
+
+from __future__ import annotations
+
+from analogy.errors import AnalogyError, TaskFileError
+
+
+class SimulationError(AnalogyError):
+    """The simulation cannot be run on this input (base class of sim errors)."""
+
+
+class UnstableSceneError(SimulationError):
+    """The untouched scene is not at rest: objects moved while settling.
+
+    ``moved`` maps each offending object to (mm, degrees) it moved.
+    """
+
+    def __init__(self, scene: str, moved: dict, tolerance: tuple[float, float]):
+        self.scene = scene
+        self.moved = dict(moved)
+        self.tolerance = tolerance
+        listed = ", ".join(f"{name} moved {mm:.2f} mm / {deg:.2f} deg" for name, (mm, deg) in self.moved.items())
+        super().__init__(
+            f"{scene}: the scene is not at rest: {listed} while settling "
+            f"(tolerance {tolerance[0]:g} mm / {tolerance[1]:g} deg); "
+            "look for floating, overlapping or tipping objects, or list furniture under [scene] static"
+        )
+
+
+class NoGoalError(TaskFileError):
+    """The task names no target or no face to expose, so nothing can be verified."""
+
+
+class GoalAlreadyMetError(TaskFileError):
+    """The goal already holds in the untouched scene, so the task file cannot be right."""

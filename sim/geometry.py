@@ -1,0 +1,331 @@
+"""Pure geometry for the simulation: rotations, hulls, mass properties, inside tests.
+
+Everything here works on numpy arrays and knows nothing about pybullet, so it
+can be tested on its own. Units are whatever the caller passes (the world
+passes metres); frames are said per function.
+"""
+
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+
+log = logging.getLogger(__name__)
+
+# --------------------------------------------------------------------------- rotations
+def matrix_from_quaternion(q) -> np.ndarray:
+    """(3, 3) rotation matrix of a unit quaternion ``q`` = (x, y, z, w)."""
+    x, y, z, w = np.asarray(q, dtype=np.float64) / np.linalg.norm(q)
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
+def quaternion_from_matrix(matrix) -> np.ndarray:
+    """(4,) unit quaternion (x, y, z, w) with w >= 0 of a (3, 3) rotation matrix."""
+    m = np.asarray(matrix, dtype=np.float64)
+    trace = np.trace(m)
+    if trace > 0.0:
+        s = 2.0 * np.sqrt(trace + 1.0)
+        q = np.array([(m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s, 0.25 * s])
+    else:
+        i = int(np.argmax(np.diag(m)))
+        j, k = (i + 1) % 3, (i + 2) % 3
+        s = 2.0 * np.sqrt(max(1.0 + m[i, i] - m[j, j] - m[k, k], 1e-300))
+        q = np.zeros(4)
+        q[i] = 0.25 * s
+        q[j] = (m[j, i] + m[i, j]) / s
+        q[k] = (m[k, i] + m[i, k]) / s
+        q[3] = (m[k, j] - m[j, k]) / s
+    q /= np.linalg.norm(q)
+    return -q if q[3] < 0.0 else q
+
+
+def rotation_angle_deg(matrix) -> float:
+    """Angle in degrees (0..180) of the rotation ``matrix`` (3, 3)."""
+    cos = (np.trace(np.asarray(matrix, dtype=np.float64)) - 1.0) / 2.0
+    return float(np.degrees(np.arccos(np.clip(cos, -1.0, 1.0))))
+
+
+def frame_from_direction(direction, up) -> np.ndarray:
+    """(3, 3) proper rotation whose columns are (forward, normal, lateral).
+
+    forward is ``direction`` (3,) normalised; normal is ``up`` (3,) made
+    orthogonal to it (for a direction along up, the first scene axis that is
+    not); lateral = forward x normal. Used to orient the spatula blade: its
+    flat bottom faces -normal.
+    """
+    f = np.asarray(direction, dtype=np.float64)
+    f = f / np.linalg.norm(f)
+    candidates = [np.asarray(up, dtype=np.float64)] + [np.eye(3)[i] for i in range(3)]
+    for c in candidates:
+        n = c - np.dot(c, f) * f
+        if np.linalg.norm(n) > 1e-6:
+            break
+    n = n / np.linalg.norm(n)
+    return np.column_stack([f, n, np.cross(f, n)])
+
+
+# --------------------------------------------------------------------------- meshes
+# numpy only (no scipy, no trimesh import at run time): Bullet builds the hull of
+# whatever points it is given, so no hull algorithm is needed here.
+
+
+def merged(vertices, faces) -> tuple[np.ndarray, np.ndarray]:
+    """``vertices`` (n, 3) and ``faces`` (m, 3) with duplicate vertices merged and degenerate faces dropped.
+
+    Vertices closer than 1e-9 of the mesh's size are one vertex; the first
+    occurrence's position and order are kept.
+    """
+    v = np.asarray(vertices, dtype=np.float64).reshape(-1, 3)
+    f = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
+    size = max(float(np.ptp(v, axis=0).max()), 1e-300)
+    keys = np.round(v / (size * 1e-9)).astype(np.int64)
+    _, first, inverse = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+    order = np.argsort(first)
+    rank = np.empty_like(order)
+    rank[order] = np.arange(len(order))
+    v = v[first[order]]
+    f = rank[inverse.reshape(-1)][f]
+    distinct = (f[:, 0] != f[:, 1]) & (f[:, 1] != f[:, 2]) & (f[:, 0] != f[:, 2])
+    f = f[distinct]
+    area = np.linalg.norm(np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]]), axis=1)
+    return v, f[area > 0.0]
+
+
+def is_closed(faces) -> bool:
+    """True when every edge of ``faces`` (m, 3) is used exactly once in each direction.
+
+    That is a closed surface with consistent winding: a solid with a volume.
+    """
+    f = np.asarray(faces, dtype=np.int64)
+    if len(f) < 4:
+        return False
+    edges = np.concatenate([f[:, [0, 1]], f[:, [1, 2]], f[:, [2, 0]]])
+    n = int(f.max()) + 1
+    forward = edges[:, 0] * n + edges[:, 1]
+    backward = edges[:, 1] * n + edges[:, 0]
+    return len(np.unique(forward)) == len(forward) and bool(np.all(np.isin(backward, forward)))
+
+
+def face_planes(vertices, faces) -> np.ndarray:
+    """(m, 4) planes (unit normal, offset) of a convex mesh's faces, normals pointing away from its centroid.
+
+    A point x is inside every plane when ``planes[:, :3] @ x + planes[:, 3] <= 0``.
+    """
+    v = np.asarray(vertices, dtype=np.float64)
+    f = np.asarray(faces, dtype=np.int64)
+    a, b, c = v[f[:, 0]], v[f[:, 1]], v[f[:, 2]]
+    normals = np.cross(b - a, c - a)
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    centroid = v.mean(axis=0)
+    flip = np.einsum("ij,ij->i", normals, centroid - a) > 0.0
+    normals[flip] = -normals[flip]
+    return np.c_[normals, -np.einsum("ij,ij->i", normals, a)]
+
+
+def is_convex(vertices, faces) -> bool:
+    """True when no vertex lies in front of any face plane (tolerance 1e-5 of the mesh's size).
+
+    Meshes that are not closed count as convex: their hull is the only solid we can make of them.
+    """
+    v, f = merged(vertices, faces)
+    if not is_closed(f):
+        return True
+    planes = face_planes(v, f)
+    size = float(np.linalg.norm(v.max(axis=0) - v.min(axis=0)))
+    distances = v @ planes[:, :3].T + planes[:, 3]
+    return bool(distances.max() <= 1e-5 * size)
+
+
+def shrink_hull(vertices, faces, margin: float) -> np.ndarray | None:
+    """(n, 3) vertices of a convex mesh moved inwards so that every face plane moves in by ``margin``.
+
+    Bullet grows a convex shape by its collision margin; a hull shrunk by the
+    same margin grows back to the original surface (with edges rounded by the
+    margin). Each vertex moves by the least-squares solution of n_i . s = margin
+    over the distinct planes of its faces: exact where at most three planes meet
+    (boxes, faceted cylinders). Returns None when the mesh is thinner than about
+    3 x margin.
+    """
+    v, f = merged(vertices, faces)
+    if margin <= 0.0:
+        return v
+    planes = face_planes(v, f)
+    depth = -(planes[:, :3] @ v.mean(axis=0) + planes[:, 3])
+    if depth.min() <= 1.5 * margin:
+        return None
+    moved = np.empty_like(v)
+    for i in range(len(v)):
+        normals = _distinct(planes[np.any(f == i, axis=1), :3])
+        shift, *_ = np.linalg.lstsq(normals, np.full(len(normals), margin), rcond=None)
+        moved[i] = v[i] - shift
+    inside = moved @ planes[:, :3].T + planes[:, 3]
+    if inside.max() > -0.5 * margin:  # a vertex did not get inside: too thin or too pointed
+        return None
+    return moved
+
+
+def _distinct(normals: np.ndarray) -> np.ndarray:
+    """Rows of ``normals`` (k, 3) with (nearly) parallel duplicates removed, order kept."""
+    kept = []
+    for n in normals:
+        if all(float(n @ m) < 1.0 - 1e-9 for m in kept):
+            kept.append(n)
+    return np.array(kept)
+
+
+def mass_properties(vertices, faces):
+    """Volume, centre of mass (3,) and inertia per unit density (3, 3) of a solid mesh.
+
+    vertices (n, 3), faces (m, 3); any unit L: volume in L^3, inertia in L^5
+    about the centre of mass along the input axes. Sums of the tetrahedra
+    (origin, a, b, c) of the faces; a mesh that is not a closed volume is
+    replaced by its bounding box (logged).
+    """
+    v, f = merged(vertices, faces)
+    a, b, c = v[f[:, 0]], v[f[:, 1]], v[f[:, 2]]
+    det = np.einsum("ij,ij->i", a, np.cross(b, c))  # 6 x signed volume of each tetrahedron
+    if det.sum() < 0.0:  # wound inside out
+        det = -det
+    volume = float(det.sum() / 6.0)
+    if not is_closed(f) or volume <= 0.0:
+        log.warning("mesh is not a closed volume: mass properties of its bounding box instead")
+        lo, hi = v.min(axis=0), v.max(axis=0)
+        x, y, z = hi - lo
+        box_volume = float(x * y * z)
+        return box_volume, (lo + hi) / 2.0, box_volume / 12.0 * np.diag([y * y + z * z, x * x + z * z, x * x + y * y])
+    corners = a + b + c
+    centre = (det[:, None] * corners).sum(axis=0) / 24.0 / volume
+    # second moment of a tetrahedron (origin, a, b, c): det / 120 (a a' + b b' + c c' + s s'), s = a + b + c
+    second = sum(np.einsum("i,ij,ik->jk", det, x, x) for x in (a, b, c, corners)) / 120.0
+    second -= volume * np.outer(centre, centre)  # about the centre of mass
+    return volume, centre, np.trace(second) * np.eye(3) - second
+
+
+def principal_frame(inertia) -> tuple[np.ndarray, np.ndarray]:
+    """Principal moments (3,) and axes (3, 3) proper rotation (columns) of an inertia tensor.
+
+    When the tensor is already diagonal (to 1e-9 relative), the axes are the
+    identity, so axis-aligned objects keep axis-aligned body frames.
+    """
+    tensor = np.asarray(inertia, dtype=np.float64)
+    scale = max(float(np.trace(tensor)), 1e-300)
+    off = tensor - np.diag(np.diag(tensor))
+    if np.abs(off).max() <= 1e-9 * scale:
+        return np.diag(tensor).copy(), np.eye(3)
+    moments, axes = np.linalg.eigh(tensor)
+    if np.linalg.det(axes) < 0:
+        axes[:, 2] = -axes[:, 2]
+    return moments, axes
+
+
+# --------------------------------------------------------------------------- inside tests
+def winding_numbers(points, triangles) -> np.ndarray:
+    """(n,) generalised winding number of ``points`` (n, 3) w.r.t. a closed mesh.
+
+    ``triangles`` (m, 3, 3) counter-clockwise seen from outside. About 1 inside,
+    0 outside, 0.5 on the surface (Van Oosterom and Strackee's solid angle).
+    """
+    pts = np.atleast_2d(np.asarray(points, dtype=np.float64))
+    tri = np.asarray(triangles, dtype=np.float64)
+    a = tri[None, :, 0, :] - pts[:, None, :]
+    b = tri[None, :, 1, :] - pts[:, None, :]
+    c = tri[None, :, 2, :] - pts[:, None, :]
+    la, lb, lc = (np.linalg.norm(v, axis=-1) for v in (a, b, c))
+    det = np.einsum("ijk,ijk->ij", a, np.cross(b, c))
+    den = (
+        la * lb * lc
+        + np.einsum("ijk,ijk->ij", a, b) * lc
+        + np.einsum("ijk,ijk->ij", b, c) * la
+        + np.einsum("ijk,ijk->ij", c, a) * lb
+    )
+    return (2.0 * np.arctan2(det, den)).sum(axis=1) / (4.0 * np.pi)
+
+
+def closest_points_on_triangles(point, triangles) -> np.ndarray:
+    """(m, 3) the point of each triangle (m, 3, 3) closest to ``point`` (3,).
+
+    Ericson, Real-Time Collision Detection, 5.1.5: the Voronoi regions of the
+    vertices, then the edges, then the face, vectorised over the triangles.
+    """
+    p = np.asarray(point, dtype=np.float64).reshape(3)
+    tri = np.asarray(triangles, dtype=np.float64)
+    a, b, c = tri[:, 0], tri[:, 1], tri[:, 2]
+    ab, ac = b - a, c - a
+
+    def dot(x, y):
+        return np.einsum("ij,ij->i", x, y)
+
+    ap, bp, cp = p - a, p - b, p - c
+    d1, d2, d3, d4, d5, d6 = dot(ab, ap), dot(ac, ap), dot(ab, bp), dot(ac, bp), dot(ab, cp), dot(ac, cp)
+    vc, vb, va = d1 * d4 - d3 * d2, d5 * d2 - d1 * d6, d3 * d6 - d5 * d4
+    with np.errstate(divide="ignore", invalid="ignore"):
+        on_ab = a + (d1 / (d1 - d3))[:, None] * ab
+        on_ac = a + (d2 / (d2 - d6))[:, None] * ac
+        on_bc = b + ((d4 - d3) / ((d4 - d3) + (d5 - d6)))[:, None] * (c - b)
+        denom = 1.0 / (va + vb + vc)
+        inside = a + (vb * denom)[:, None] * ab + (vc * denom)[:, None] * ac
+    regions = [
+        (d1 <= 0) & (d2 <= 0),
+        (d3 >= 0) & (d4 <= d3),
+        (vc <= 0) & (d1 >= 0) & (d3 <= 0),
+        (d6 >= 0) & (d5 <= d6),
+        (vb <= 0) & (d2 >= 0) & (d6 <= 0),
+        (va <= 0) & ((d4 - d3) >= 0) & ((d5 - d6) >= 0),
+    ]
+    choices = [a, b, on_ab, c, on_ac, on_bc]
+    return np.select([r[:, None] for r in regions], choices, default=inside)
+
+
+def distance_to_surface(points, triangles) -> np.ndarray:
+    """(n,) unsigned distance of ``points`` (n, 3) to the triangles (m, 3, 3)."""
+    pts = np.atleast_2d(np.asarray(points, dtype=np.float64))
+    return np.array([closest_surface_point(q, triangles)[1] for q in pts])
+
+
+def closest_surface_point(point, triangles) -> tuple[np.ndarray, float, int]:
+    """The point (3,) of the triangles (m, 3, 3) closest to ``point`` (3,), its distance, and its triangle."""
+    p = np.asarray(point, dtype=np.float64).reshape(3)
+    nearest = closest_points_on_triangles(p, triangles)
+    d = np.linalg.norm(nearest - p, axis=1)
+    i = int(np.argmin(d))
+    return nearest[i], float(d[i]), i
+
+
+def inside_depth(point, triangles) -> float:
+    """How deep ``point`` (3,) lies inside the closed mesh (m, 3, 3); 0 when outside."""
+    if winding_numbers(point, triangles)[0] <= 0.5:
+        return 0.0
+    return float(distance_to_surface(point, triangles)[0])
+
+
+# --------------------------------------------------------------------------- faces
+def face_grid(lower, upper, axis: int, sign: int, n: int) -> np.ndarray:
+    """(n * n, 3) centres of an n x n grid of cells on one face of a box.
+
+    The box is ``lower`` (3,) .. ``upper`` (3,); the face is the one whose
+    outward normal is ``sign`` (+1/-1) along ``axis`` (0, 1, 2).
+    """
+    lower = np.asarray(lower, dtype=np.float64)
+    upper = np.asarray(upper, dtype=np.float64)
+    u = (np.arange(n) + 0.5) / n
+    a, b = [i for i in range(3) if i != axis]
+    uu, vv = np.meshgrid(u, u, indexing="ij")
+    pts = np.empty((n * n, 3))
+    pts[:, axis] = upper[axis] if sign > 0 else lower[axis]
+    pts[:, a] = lower[a] + uu.ravel() * (upper[a] - lower[a])
+    pts[:, b] = lower[b] + vv.ravel() * (upper[b] - lower[b])
+    return pts
+
+
+def support_extent(half_size, direction) -> float:
+    """Extent (full width) of a box with ``half_size`` (3,) along the unit ``direction`` (3,)."""
+    d = np.asarray(direction, dtype=np.float64)
+    d = d / np.linalg.norm(d)
+    return float(2.0 * np.abs(d) @ np.asarray(half_size, dtype=np.float64))

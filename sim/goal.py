@@ -1,0 +1,149 @@
+"""The goal check: are the target's goal faces exposed, did the still objects stay, is the target still there.
+
+A face of the target is the face of its box *as written in the scene file*,
+carried by the target's current pose (so a tilted book's left face tilts with
+it). It counts as exposed when at least ``CheckParams.fraction`` of an
+``grid x grid`` sample of its area is clear of every other object for
+``clearance_mm`` along its outward normal: one ray per sample, cast with
+pybullet's rayTestBatch against the scene's objects only (the target and the
+effectors are in other collision groups and never block). Rays are cast both
+ways along each segment, because Bullet does not report a ray that starts
+inside a convex shape.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from analogy.frames import FACE_INDEX, scene_normals
+
+from . import geometry
+from ._bullet import p
+from .params import CheckParams
+from .world import SCENE_MASK, World
+
+#: Rays start this far inside the target's face (m), so a neighbour touching the
+#: face (or pressed a little into it) is crossed by the ray, not started in.
+RAY_START_INSIDE_M = 0.5e-3
+
+#: Reported numbers are rounded: positions to 1e-6 scene units, quaternions to
+#: 1e-9, millimetres and degrees to 1e-4, fractions to 1e-6 (stable text, same bytes).
+POSITION_DIGITS, QUATERNION_DIGITS, MEASURE_DIGITS, FRACTION_DIGITS = 6, 9, 4, 6
+
+
+def _round(value: float, digits: int) -> float:
+    return float(round(float(value), digits)) + 0.0  # + 0.0 turns -0.0 into 0.0
+
+
+@dataclass(frozen=True)
+class Measures:
+    """What the goal check saw at one moment.
+
+    exposed      face -> clear fraction (0..1) of the task's expose faces, task order
+    moved        object -> (mm, degrees) its box centre moved / it turned since the file
+    final_poses  object -> (position (3,), quaternion (x, y, z, w)): v' = R(q) v + position,
+                 v as written in the scene file, scene units and scene frame
+    failures     which conditions failed: subset of ("exposed", "still", "dropped")
+    """
+
+    success: bool
+    reason: str
+    exposed: dict
+    moved: dict
+    final_poses: dict
+    failures: tuple = ()
+
+    def to_dict(self) -> dict:
+        """Plain JSON-ready dict: success, reason, exposed, moved, final_poses."""
+        return {
+            "success": self.success,
+            "reason": self.reason,
+            "exposed": dict(self.exposed),
+            "moved": {k: [v[0], v[1]] for k, v in self.moved.items()},
+            "final_poses": {
+                k: {"position": list(pos), "quaternion": list(q)} for k, (pos, q) in self.final_poses.items()
+            },
+        }
+
+
+def face_rays(world: World, face: str, grid: int, clearance_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """(n, 3) start and (n, 3) end points (m, world) of the rays sampling one target face."""
+    body = world.target
+    normal = scene_normals(world.scene.up)[FACE_INDEX[face]]
+    axis = int(np.flatnonzero(normal)[0])
+    sign = int(normal[axis])
+    points = geometry.face_grid(body.lower, body.upper, axis, sign, grid)  # scene units, file pose
+    rotation, t = world.pose(body)
+    points_m = (points @ rotation.T + t) * world.scale
+    normal_now = rotation @ normal.astype(np.float64)
+    thickness_m = 2.0 * body.half_size[axis] * world.scale
+    inside = min(RAY_START_INSIDE_M, 0.25 * thickness_m)
+    return points_m - inside * normal_now, points_m + clearance_m * normal_now
+
+
+def exposed_fraction(world: World, face: str, check: CheckParams) -> float:
+    """Fraction (0..1) of a target face that is clear for ``check.clearance_mm``."""
+    start, end = face_rays(world, face, check.grid, check.clearance_mm * 1e-3)
+    starts = np.concatenate([start, end]).tolist()
+    ends = np.concatenate([end, start]).tolist()
+    hits = p.rayTestBatch(starts, ends, collisionFilterMask=SCENE_MASK, physicsClientId=world.client)
+    hit = np.array([h[0] >= 0 for h in hits]).reshape(2, -1).any(axis=0)
+    return float(1.0 - hit.mean())
+
+
+def final_poses(world: World) -> dict:
+    """object -> (position, quaternion) rounded, scene units and frame (see Measures)."""
+    poses = {}
+    for body in world.bodies:
+        rotation, t = world.pose(body)
+        q = geometry.quaternion_from_matrix(rotation)
+        poses[body.name] = (
+            tuple(_round(x, POSITION_DIGITS) for x in t),
+            tuple(_round(x, QUATERNION_DIGITS) for x in q),
+        )
+    return poses
+
+
+def measure(world: World, check: CheckParams) -> Measures:
+    """Run the goal check on the world as it is now."""
+    task = world.task
+    exposed = {face: _round(exposed_fraction(world, face, check), FRACTION_DIGITS) for face in task.expose}
+    moved = {}
+    for body in world.bodies:
+        mm, deg = world.moved(body)
+        moved[body.name] = (_round(mm, MEASURE_DIGITS), _round(deg, MEASURE_DIGITS))
+    failures, parts = [], []
+    ok_faces = {f: v >= check.fraction for f, v in exposed.items()}
+    fraction = f"{check.fraction:.2f}"
+    if task.expose_mode == "all":
+        exposure_ok = all(ok_faces.values())
+        bad = [f"{f} exposed {v:.2f} < {fraction}" for f, v in exposed.items() if not ok_faces[f]]
+        if not exposure_ok:
+            parts.append(", ".join(bad))
+    else:
+        exposure_ok = any(ok_faces.values())
+        if not exposure_ok:
+            listed = ", ".join(f"{f} {v:.2f}" for f, v in exposed.items())
+            parts.append(f"no face exposed: {listed} < {fraction}")
+    if not exposure_ok:
+        failures.append("exposed")
+    for name in task.still:
+        mm, deg = moved[name]
+        if mm >= check.still_mm or deg >= check.still_deg:
+            parts.append(f"{name} moved {mm:.1f} mm / {deg:.1f} deg (limit {check.still_mm:g} mm / {check.still_deg:g} deg)")
+            if "still" not in failures:
+                failures.append("still")
+    if world.target is not None:
+        drop_mm = (world.lowest_in_file(world.target) - world.lowest(world.target)) * world.scale * 1e3
+        if drop_mm > check.drop_mm:
+            parts.append(f"the target fell: its lowest point dropped {drop_mm:.1f} mm (limit {check.drop_mm:g} mm)")
+            failures.append("dropped")
+    success = not failures
+    if success:
+        shown = ", ".join(f"{f} exposed {v:.2f} >= {fraction}" for f, v in exposed.items() if ok_faces[f])
+        reason = f"goal reached: {shown}"
+    else:
+        reason = "; ".join(parts)
+    return Measures(success, reason, exposed, moved, final_poses(world), tuple(failures))

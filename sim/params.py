@@ -1,0 +1,428 @@
+"""Parameters of the simulation: the world, the robot actions, the goal check.
+
+Three frozen dataclasses with documented defaults, all in physical units
+(mm, s, N, kg/m^3, degrees) whatever the scene's unit:
+
+- :class:`PhysicsParams`  how the world is built and settled ([physics] table),
+  with per-object overrides ([physics.objects."Object.3"]);
+- :class:`ActionParams`   stroke, speed, force limit, effector sizes ([actions]);
+- :class:`CheckParams`    exposure fraction / clearance and tolerances ([check]).
+
+Each has ``from_task(task, **overrides)`` (task file first, then keyword
+overrides, e.g. from the command line; ``None`` overrides are ignored) and
+``with_overrides(**overrides)``. Keys of [actions] and [check] may also be
+written in [physics]; the specific table wins. Unknown keys or bad values in a
+task file raise TaskFileError naming the key; bad keyword overrides raise
+UsageError.
+
+A task file may say::
+
+    [physics]
+    density = 600            # kg/m^3, every dynamic object
+    friction = 0.5
+    [physics.objects."Object.3"]
+    density = 300
+    [actions]
+    stroke_mm = 60
+    force_n = 30
+    [check]
+    clearance_mm = 15
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, fields
+
+from analogy.errors import TaskFileError, UsageError
+
+STATIC_SHAPES = ("auto", "mesh")
+
+#: Keys of a [physics.objects."NAME"] table.
+OBJECT_KEYS = ("density", "mass", "friction", "rolling_friction", "spinning_friction", "restitution")
+
+
+@dataclass(frozen=True)
+class ObjectPhysics:
+    """Per-object overrides of :class:`PhysicsParams`; None keeps the world default.
+
+    density kg/m^3; mass kg (wins over density); friction and restitution are
+    dimensionless, rolling and spinning friction are lengths (m), as in PhysicsParams.
+    """
+
+    density: float | None = None
+    mass: float | None = None
+    friction: float | None = None
+    rolling_friction: float | None = None
+    spinning_friction: float | None = None
+    restitution: float | None = None
+
+
+@dataclass(frozen=True)
+class PhysicsParams:
+    """How the pybullet world is built and settled.
+
+    density            kg/m^3 of every dynamic object: mass = mesh volume x density
+                       (600: wood, books, packed boxes).
+    friction           Coulomb coefficient between two scene objects. pybullet
+                       multiplies the coefficients of the two bodies in a contact,
+                       so each body gets sqrt(friction): two objects of friction
+                       a and b touch with sqrt(a * b). The same rule holds for the
+                       three below, static objects included.
+    rolling_friction   rolling resistance (m: torque per normal force); 0 lets cylinders roll.
+    spinning_friction  torsional friction about the contact normal (m: torque per normal
+                       force). 1 mm, a small contact patch's worth: with none, a standing
+                       can spins freely about its axis and drifts 0.5 degrees while settling.
+    restitution        bounciness, 0 = none.
+    time_step_s        fixed physics step (1/240 s, pybullet's default and tested).
+    solver_iterations  constraint-solver iterations per step (at most).
+    solver_residual    the solver stops early once the squared impulse change of an
+                       iteration falls below this (pybullet's solverResidualThreshold).
+    static_shape       "auto": a convex static object collides as its convex hull and a
+                       concave one as its triangle mesh; "mesh": always the triangle
+                       mesh. Bullet makes one contact point per triangle and step, so
+                       a book standing on a two-triangle shelf rocks on one corner and
+                       drifts up to 1.9 mm while settling; the hull of the same box
+                       gives full face contacts (0.1 mm).
+    margin_mm          Bullet's collision margin on convex hulls. Bullet grows a
+                       convex shape by its margin (1 mm by default in a world in
+                       metres, which lifts a book 2 mm off its shelf); we shrink
+                       every hull by the same margin so contacts happen at the
+                       real surfaces. Must be > 0: rays miss convex shapes with
+                       margin 0.
+    settle_s           seconds the untouched scene is simulated before any trial.
+    settle_mm, settle_deg
+                       an object that moves more than this while settling makes
+                       the scene unstable (floating, overlapping, tipping objects).
+    objects            per-object overrides: tuple of (name, ObjectPhysics).
+    """
+
+    density: float = 600.0
+    friction: float = 0.5
+    rolling_friction: float = 0.0
+    spinning_friction: float = 0.001
+    restitution: float = 0.0
+    time_step_s: float = 1.0 / 240.0
+    solver_iterations: int = 70
+    solver_residual: float = 1e-6
+    margin_mm: float = 0.1
+    static_shape: str = "auto"
+    settle_s: float = 1.0
+    settle_mm: float = 0.5
+    settle_deg: float = 0.5
+    objects: tuple = ()
+
+    def object(self, name: str) -> ObjectPhysics:
+        """The overrides of object ``name`` (all None when it has none)."""
+        for key, value in self.objects:
+            if key == name:
+                return value
+        return ObjectPhysics()
+
+    def validate(self) -> str | None:
+        """A message saying what is wrong, or None."""
+        for name in ("density", "time_step_s", "margin_mm", "settle_mm", "settle_deg"):
+            if not getattr(self, name) > 0:
+                return f"{name} must be > 0, got {getattr(self, name)!r}"
+        for name in ("friction", "rolling_friction", "spinning_friction", "restitution", "settle_s"):
+            if not getattr(self, name) >= 0:
+                return f"{name} must be >= 0, got {getattr(self, name)!r}"
+        if self.time_step_s > 0.02:
+            return f"time_step_s must be at most 0.02 s, got {self.time_step_s!r}"
+        if self.static_shape not in STATIC_SHAPES:
+            return f"static_shape must be one of {', '.join(STATIC_SHAPES)}, got {self.static_shape!r}"
+        if not self.solver_residual >= 0:
+            return f"solver_residual must be >= 0, got {self.solver_residual!r}"
+        if self.solver_iterations < 1:
+            return f"solver_iterations must be >= 1, got {self.solver_iterations!r}"
+        for name, obj in self.objects:
+            for key in OBJECT_KEYS:
+                value = getattr(obj, key)
+                if value is not None and not (value > 0 if key in ("density", "mass") else value >= 0):
+                    return f"objects.{name!r}.{key} must be {'> 0' if key in ('density', 'mass') else '>= 0'}, got {value!r}"
+        return None
+
+    @classmethod
+    def from_task(cls, task, **overrides) -> "PhysicsParams":
+        """Defaults, then the task's [physics] table, then ``overrides``."""
+        table = dict(_table(task, "physics"))
+        objects = table.pop("objects", {})
+        if not isinstance(objects, dict):
+            raise TaskFileError(_path(task), "[physics] objects must be a table of object tables")
+        values = _pick(task, "physics", table, cls, skip=_other_keys("physics"))
+        values["objects"] = tuple(sorted((name, _object_physics(task, name, t)) for name, t in objects.items()))
+        params = _build(task, "[physics]", cls, values)
+        return params.with_overrides(**overrides)
+
+    def with_overrides(self, **overrides) -> "PhysicsParams":
+        """A copy with the given fields replaced (None values ignored); UsageError on bad ones."""
+        return _override(self, overrides)
+
+
+@dataclass(frozen=True)
+class ActionParams:
+    """The robot actions. Lengths in mm, times in s, forces in N.
+
+    stroke_mm          how far the effector travels past the point; None = automatic:
+                       stroke_fraction x the target's extent along the vector, clamped
+                       to stroke_min_mm .. stroke_max_mm.
+    speed_mm_s         effector speed along the stroke (and the spatula's lift).
+    force_n            force limit of the drive (and of the pull attachment): the
+                       effector stops where the scene resists more than this.
+    hold_s             after the stroke the effector holds still this long, then
+                       the goal is checked (a robot holds the object while another
+                       gripper takes it).
+    release_s          after the goal check the effector lets go; the scene settles
+                       this long and is measured again (reported, not decisive).
+    gap_mm             the fingertip / blade starts this far from the point.
+    approach_mm        free path behind the start pose (against the vector) that must
+                       not cross a static object: the way the effector came in.
+    overlap_mm         tolerance of the reachability tests: a start pose may touch
+                       (overlap less than this) but not go into an object; a point
+                       deeper than this inside another object is rejected.
+    attach_mm          pull: the attachment is made at the target's surface point
+                       nearest the given point, at most this far from it.
+    fingertip_radius_mm  push: radius of the spherical fingertip; pull: the gripper
+                       that must get to the point is a sphere of this radius too.
+    blade_thickness_mm, blade_edge_mm, bevel_mm
+                       spatula: blade thickness, thickness at the leading edge, and
+                       length of the bevel (the wedge from edge to full thickness).
+    blade_sink_mm      spatula: the blade's underside starts this far below the point and
+                       does not collide with the objects it then lies in (the surface it
+                       slides on: in by at most sink + overlap_mm, and free of it when
+                       raised by that), so its edge gets under the target's edge instead
+                       of butting against it, as a blade pressed onto a surface does.
+    blade_width_mm     None = 0.8 x the target's extent across the vector, 10..120 mm.
+    blade_length_mm    None = stroke + 40 mm.
+    lift_mm            spatula: lift along up after the stroke.
+    effector_mass_kg   mass of the fingertip and of the blade.
+    fingertip_friction, blade_friction   friction of the effectors (an effector of
+                       friction a touches an object of friction b with sqrt(a * b)).
+    """
+
+    stroke_mm: float | None = None
+    stroke_fraction: float = 0.5
+    stroke_min_mm: float = 20.0
+    stroke_max_mm: float = 150.0
+    speed_mm_s: float = 250.0
+    force_n: float = 50.0
+    hold_s: float = 0.25
+    release_s: float = 0.3
+    gap_mm: float = 2.0
+    approach_mm: float = 30.0
+    overlap_mm: float = 0.5
+    attach_mm: float = 5.0
+    fingertip_radius_mm: float = 5.0
+    blade_thickness_mm: float = 3.0
+    blade_edge_mm: float = 0.3
+    bevel_mm: float = 30.0
+    blade_sink_mm: float = 1.5
+    blade_width_mm: float | None = None
+    blade_length_mm: float | None = None
+    lift_mm: float = 20.0
+    effector_mass_kg: float = 0.2
+    fingertip_friction: float = 0.5
+    blade_friction: float = 0.1
+
+    def validate(self) -> str | None:
+        """A message saying what is wrong, or None."""
+        positive = (
+            "stroke_fraction", "stroke_min_mm", "stroke_max_mm", "speed_mm_s", "force_n", "fingertip_radius_mm",
+            "blade_thickness_mm", "blade_edge_mm", "bevel_mm", "effector_mass_kg", "overlap_mm",
+        )  # fmt: skip
+        for name in positive:
+            if not getattr(self, name) > 0:
+                return f"{name} must be > 0, got {getattr(self, name)!r}"
+        for name in ("stroke_mm", "blade_width_mm", "blade_length_mm"):
+            value = getattr(self, name)
+            if value is not None and not value > 0:
+                return f"{name} must be > 0 (or left out for automatic), got {value!r}"
+        non_negative = (
+            "hold_s", "release_s", "gap_mm", "approach_mm", "attach_mm", "lift_mm", "blade_sink_mm",
+            "fingertip_friction", "blade_friction",
+        )  # fmt: skip
+        for name in non_negative:
+            if not getattr(self, name) >= 0:
+                return f"{name} must be >= 0, got {getattr(self, name)!r}"
+        if self.stroke_min_mm > self.stroke_max_mm:
+            return f"stroke_min_mm ({self.stroke_min_mm}) is larger than stroke_max_mm ({self.stroke_max_mm})"
+        if self.blade_edge_mm > self.blade_thickness_mm:
+            return f"blade_edge_mm ({self.blade_edge_mm}) is thicker than blade_thickness_mm ({self.blade_thickness_mm})"
+        return None
+
+    def stroke_for(self, extent_mm: float) -> float:
+        """Stroke in mm for a target ``extent_mm`` wide along the vector."""
+        if self.stroke_mm is not None:
+            return float(self.stroke_mm)
+        return float(min(max(self.stroke_fraction * extent_mm, self.stroke_min_mm), self.stroke_max_mm))
+
+    @classmethod
+    def from_task(cls, task, **overrides) -> "ActionParams":
+        """Defaults, then [physics] action keys, then [actions], then ``overrides``."""
+        return _from_tables(cls, task, "actions", overrides)
+
+    def with_overrides(self, **overrides) -> "ActionParams":
+        """A copy with the given fields replaced (None values ignored); UsageError on bad ones."""
+        return _override(self, overrides)
+
+
+@dataclass(frozen=True)
+class CheckParams:
+    """The goal check.
+
+    fraction      a face is exposed when at least this fraction of its area is clear.
+    clearance_mm  ... clear of every other object for this distance along its normal.
+    grid          rays per face side: grid x grid rays sample each face.
+    still_mm, still_deg
+                  every object of [task] still must move (its box centre) less
+                  than this and turn less than this.
+    drop_mm       the target must stay in the scene: its lowest point may not end
+                  more than this below where it started (50 mm: off a shelf is
+                  a fall, tilting in place is not).
+    """
+
+    fraction: float = 0.5
+    clearance_mm: float = 10.0
+    grid: int = 8
+    still_mm: float = 10.0
+    still_deg: float = 10.0
+    drop_mm: float = 50.0
+
+    def validate(self) -> str | None:
+        """A message saying what is wrong, or None."""
+        if not 0.0 < self.fraction <= 1.0:
+            return f"fraction must be in (0, 1], got {self.fraction!r}"
+        for name in ("clearance_mm", "still_mm", "still_deg", "drop_mm"):
+            if not getattr(self, name) > 0:
+                return f"{name} must be > 0, got {getattr(self, name)!r}"
+        if not (isinstance(self.grid, int) and 1 <= self.grid <= 64):
+            return f"grid must be an integer 1..64, got {self.grid!r}"
+        return None
+
+    @classmethod
+    def from_task(cls, task, **overrides) -> "CheckParams":
+        """Defaults, then [physics] check keys, then [check], then ``overrides``."""
+        return _from_tables(cls, task, "check", overrides)
+
+    def with_overrides(self, **overrides) -> "CheckParams":
+        """A copy with the given fields replaced (None values ignored); UsageError on bad ones."""
+        return _override(self, overrides)
+
+
+# --------------------------------------------------------------------------- helpers
+_TABLE_CLASSES = {"physics": PhysicsParams, "actions": ActionParams, "check": CheckParams}
+
+
+def _names(cls) -> list[str]:
+    return [f.name for f in fields(cls) if f.name != "objects"]
+
+
+def _other_keys(table: str) -> set[str]:
+    """Keys [physics] may hold for the other tables."""
+    return {n for t, c in _TABLE_CLASSES.items() if t != table for n in _names(c)}
+
+
+def _path(task):
+    return getattr(task, "path", None) or "the task"
+
+
+def _table(task, name: str) -> dict:
+    extra = getattr(task, "extra", None) or {}
+    table = extra.get(name, {})
+    if not isinstance(table, dict):
+        raise TaskFileError(_path(task), f"[{name}] must be a table, got {table!r}")
+    return table
+
+
+def _pick(task, where: str, table: dict, cls, skip=()) -> dict:
+    """The entries of ``table`` that are fields of ``cls``; TaskFileError on unknown keys."""
+    valid = _names(cls)
+    values = {}
+    for key, value in table.items():
+        if key in valid:
+            values[key] = value
+        elif key not in skip:
+            allowed = sorted(set(valid) | set(skip))
+            raise TaskFileError(_path(task), f"[{where}] has an unknown key {key!r}; valid keys: {', '.join(allowed)}")
+    return values
+
+
+def _check_type(cls, name: str, value):
+    """``value`` converted to the field's type, or a message saying why not."""
+    default = next(f.default for f in fields(cls) if f.name == name)
+    if isinstance(default, str):
+        if not isinstance(value, str):
+            return None, f"{name} must be a string, got {value!r}"
+        return value, None
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        return None, f"{name} must be a number, got {value!r}"
+    if isinstance(default, int) and not isinstance(default, bool) and not isinstance(default, float):
+        if float(value) != int(value):
+            return None, f"{name} must be a whole number, got {value!r}"
+        return int(value), None
+    return float(value), None
+
+
+def _build(task, where: str, cls, values: dict):
+    converted = {}
+    for name, value in values.items():
+        if name == "objects":
+            converted[name] = value
+            continue
+        conv, message = _check_type(cls, name, value)
+        if message:
+            raise TaskFileError(_path(task), f"{where} {message}")
+        converted[name] = conv
+    params = cls(**converted)
+    message = params.validate()
+    if message:
+        raise TaskFileError(_path(task), f"{where} {message}")
+    return params
+
+
+def _object_physics(task, name: str, table) -> ObjectPhysics:
+    where = f'[physics.objects."{name}"]'
+    if not isinstance(table, dict):
+        raise TaskFileError(_path(task), f"{where} must be a table, got {table!r}")
+    values = {}
+    for key, value in table.items():
+        if key not in OBJECT_KEYS:
+            raise TaskFileError(_path(task), f"{where} has an unknown key {key!r}; valid keys: {', '.join(OBJECT_KEYS)}")
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise TaskFileError(_path(task), f"{where} {key} must be a number, got {value!r}")
+        values[key] = float(value)
+    return ObjectPhysics(**values)
+
+
+def _from_tables(cls, task, name: str, overrides):
+    physics = _table(task, "physics")
+    values = {k: v for k, v in physics.items() if k in _names(cls)}
+    values.update(_pick(task, name, _table(task, name), cls))
+    params = _build(task, f"[{name}]", cls, values)
+    return params.with_overrides(**overrides)
+
+
+def _override(params, overrides: dict):
+    cls = type(params)
+    changes = {}
+    for name, value in overrides.items():
+        if value is None:
+            continue
+        if name not in {f.name for f in fields(cls)}:
+            raise UsageError(f"{cls.__name__} has no parameter {name!r}; parameters: {', '.join(_names(cls))}")
+        if name == "objects":
+            changes[name] = tuple(value)
+            continue
+        conv, message = _check_type(cls, name, value)
+        if message:
+            raise UsageError(message)
+        changes[name] = conv
+    result = dataclasses.replace(params, **changes)
+    message = result.validate()
+    if message:
+        raise UsageError(message)
+    return result
+
+
+__all__ = ["ActionParams", "CheckParams", "ObjectPhysics", "PhysicsParams"]

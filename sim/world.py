@@ -1,0 +1,441 @@
+"""A headless pybullet world built once from a scene and its task, reset between trials.
+
+The world keeps the scene's axes (no rotation) and converts its unit to metres
+(``analogy.frames.UNITS``); gravity is -9.81 m/s^2 along the scene's up axis.
+
+Bodies (one per scene object, in file order):
+
+- ``[scene] static`` objects: mass 0; a concave one collides as its triangle
+  mesh (GEOM_FORCE_CONCAVE_TRIMESH), a convex one (a shelf board, a wall) as its
+  convex hull, because Bullet makes one contact point per triangle and step and
+  a book standing on a two-triangle board rocks (``PhysicsParams.static_shape``
+  = "mesh" uses the triangle mesh for every static object);
+- every other object: mass = volume x density (or its [physics.objects] mass),
+  collision shape = the convex hull when the mesh is convex, else a convex
+  decomposition (pybullet's V-HACD in a temporary directory, pieces snapped back
+  onto the surface) as a body with one fixed link per extra piece.
+
+Bullet grows every convex shape by its collision margin (1 mm by default, which
+lifts a book 2 mm off its shelf and pushes touching books apart); every hull is
+shrunk by its margin (``PhysicsParams.margin_mm``, 0.1 mm; links keep
+pybullet's default, which cannot be changed, and are shrunk by that), so
+touching objects stay touching. A body's frame is its centre of mass with its
+principal axes. :meth:`World.pose` converts back: the rigid motion
+(R, t) taking the object's vertices *as written in the scene file* to where they
+are now, ``v' = R v + t`` in scene units and the scene frame.
+
+Building settles the scene (``settle_s``) and measures how far every object
+moved; more than ``settle_mm`` / ``settle_deg`` raises UnstableSceneError
+naming the objects (``strict=False`` keeps the world and reports ``drift``).
+The settled state is saved; :meth:`World.reset` restores it (pybullet
+``restoreState``), which is cheap and gives the same result as a fresh world.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from analogy.frames import FACE_INDEX, UNITS, scene_normals
+from analogy.scene import Scene, SceneObject
+from analogy.task import Task, check_task
+
+from . import geometry
+from ._bullet import p, quiet
+from .errors import UnstableSceneError
+from .params import PhysicsParams
+
+log = logging.getLogger(__name__)
+
+#: Collision filter groups (bits of a 31-bit int): effectors, the target, and one bit
+#: per other object (object i of the file gets bit 2 + i % 29, shared beyond 29
+#: objects). Everything collides with everything (MASK_ALL) except that a spatula
+#: blade leaves out the bits of the objects it slides on; the goal check's rays
+#: see only SCENE_MASK (never the target or an effector).
+GROUP_EFFECTOR = 1
+GROUP_TARGET = 2
+_OBJECT_BITS = 29
+MASK_ALL = (1 << 31) - 1
+SCENE_MASK = MASK_ALL & ~(GROUP_EFFECTOR | GROUP_TARGET)
+
+
+def object_group(index: int) -> int:
+    """Collision group bit of the non-target object at ``index`` in the file."""
+    return 1 << (2 + index % _OBJECT_BITS)
+
+
+#: Mass of each extra link of a decomposed (concave) body, as a fraction of
+#: the body's mass: the base carries the real mass and inertia, links only carry
+#: collision shapes.
+_LINK_MASS_FRACTION = 1e-6
+
+#: V-HACD's voxel budget: its pieces stand out of the mesh by about a voxel, and
+#: are snapped back onto the surface anyway, so a coarse grid (0.6 s for an L) will do.
+VHACD_RESOLUTION = 100_000
+
+
+@dataclass(frozen=True, eq=False)
+class Body:
+    """One scene object in the world.
+
+    uid     pybullet body id
+    mass    kg (0 for static objects)
+    com     (3,) centre of mass at the file pose, metres, world (= scene axes)
+    axes    (3, 3) body axes at the file pose (columns), world
+    lower, upper  (3,) the object's AABB in the file, scene units
+    """
+
+    name: str
+    uid: int
+    static: bool
+    mass: float
+    com: np.ndarray
+    axes: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+    obj: SceneObject
+    parts: int = 1
+    group: int = 0
+
+    @property
+    def center(self) -> np.ndarray:
+        """(3,) centre of the file AABB, scene units."""
+        return (self.lower + self.upper) / 2.0
+
+    @property
+    def half_size(self) -> np.ndarray:
+        """(3,) half sizes of the file AABB, scene units."""
+        return (self.upper - self.lower) / 2.0
+
+
+class World:
+    """A pybullet DIRECT client holding one scene, settled and saved.
+
+    scene    analogy.scene.Scene (its unit and up axis are used)
+    task     analogy.task.Task (static objects, target, [physics] table)
+    physics  PhysicsParams; default ``PhysicsParams.from_task(task)``
+    strict   raise UnstableSceneError when the scene does not settle
+
+    Attributes: ``bodies`` (tuple of Body, file order), ``target`` (Body or
+    None), ``drift`` (name -> (mm, deg) moved while settling, dynamic objects),
+    ``build_s`` (wall seconds to build and settle), ``scale`` (metres per scene
+    unit), ``up`` (3,) scene up axis.
+    """
+
+    def __init__(self, scene: Scene, task: Task, physics: PhysicsParams | None = None, *, strict: bool = True):
+        start = time.perf_counter()
+        check_task(task, scene.names)
+        self.scene = scene
+        self.task = task
+        self.physics = physics if physics is not None else PhysicsParams.from_task(task)
+        self.scale = UNITS[scene.unit]
+        self.up = scene_normals(scene.up)[FACE_INDEX["top"]].astype(np.float64)
+        self.client = p.connect(p.DIRECT)
+        self._closed = False
+        self._state = None
+        try:
+            self._configure()
+            self.bodies = tuple(
+                self._make_body(obj, obj.name in task.static, GROUP_TARGET if obj.name == task.target else object_group(i))
+                for i, obj in enumerate(scene.objects)
+            )
+            self._by_name = {b.name: b for b in self.bodies}
+            self._by_uid = {b.uid: b for b in self.bodies}
+            self.target = self._by_name.get(task.target) if task.target else None
+            self.drift = self._settle()
+            tol = (self.physics.settle_mm, self.physics.settle_deg)
+            unstable = {n: d for n, d in self.drift.items() if d[0] > tol[0] or d[1] > tol[1]}
+            if unstable and strict:
+                raise UnstableSceneError(scene.path.name, unstable, tol)
+            self._state = p.saveState(physicsClientId=self.client)
+        except BaseException:
+            self.close()
+            raise
+        self.build_s = time.perf_counter() - start
+
+    # ------------------------------------------------------------------ lifecycle
+    def close(self) -> None:
+        """Disconnect the pybullet client (idempotent)."""
+        if not getattr(self, "_closed", True):
+            self._closed = True
+            try:
+                p.disconnect(physicsClientId=self.client)
+            except Exception:  # already gone: nothing to release
+                pass
+
+    def __enter__(self) -> "World":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def __del__(self):
+        self.close()
+
+    def reset(self) -> None:
+        """Back to the settled, untouched scene (pybullet restoreState)."""
+        p.restoreState(self._state, physicsClientId=self.client)
+
+    # ------------------------------------------------------------------ building
+    def _configure(self) -> None:
+        c = self.client
+        p.resetSimulation(physicsClientId=c)
+        p.setPhysicsEngineParameter(
+            fixedTimeStep=self.physics.time_step_s,
+            numSolverIterations=self.physics.solver_iterations,
+            numSubSteps=0,
+            deterministicOverlappingPairs=1,
+            solverResidualThreshold=self.physics.solver_residual,
+            enableFileCaching=0,
+            physicsClientId=c,
+        )
+        gravity = -9.81 * self.up
+        p.setGravity(*gravity.tolist(), physicsClientId=c)
+
+    def _make_body(self, obj: SceneObject, static: bool, group: int) -> Body:
+        body = self._make_static(obj, group) if static else self._make_dynamic(obj, group)
+        for link in range(-1, body.parts - 1):
+            p.setCollisionFilterGroupMask(body.uid, link, group, MASK_ALL, physicsClientId=self.client)
+        return body
+
+    def _visual(self, vertices_m: np.ndarray, obj: SceneObject) -> int:
+        color = list(obj.color) if obj.color is not None else [0.7, 0.7, 0.7]
+        return p.createVisualShape(
+            p.GEOM_MESH,
+            vertices=vertices_m.tolist(),
+            indices=obj.faces.ravel().tolist(),
+            rgbaColor=color + [1.0],
+            physicsClientId=self.client,
+        )
+
+    def _make_static(self, obj: SceneObject, group: int) -> Body:
+        c = self.client
+        vertices = obj.vertices * self.scale
+        margin = 0.0
+        if self.physics.static_shape == "auto" and geometry.is_convex(vertices, obj.faces):
+            shape, margin = self._hull_shape(vertices, obj.faces, self.physics.margin_mm * 1e-3, obj.name)
+        else:
+            shape = p.createCollisionShape(
+                p.GEOM_MESH,
+                vertices=vertices.tolist(),
+                indices=obj.faces.ravel().tolist(),
+                flags=p.GEOM_FORCE_CONCAVE_TRIMESH,
+                physicsClientId=c,
+            )
+        uid = p.createMultiBody(0.0, shape, self._visual(vertices, obj), physicsClientId=c)
+        p.changeDynamics(uid, -1, collisionMargin=margin, physicsClientId=c, **self._contact(obj.name))
+        box = obj.box
+        return Body(obj.name, uid, True, 0.0, np.zeros(3), np.eye(3), box.lower, box.upper, obj, group=group)
+
+    def _object_value(self, name: str, key: str) -> float:
+        value = getattr(self.physics.object(name), key)
+        return float(getattr(self.physics, key) if value is None else value)
+
+    def _contact(self, name: str) -> dict:
+        """changeDynamics contact coefficients of an object: Bullet multiplies those of the two
+        bodies in a contact, so each body gets the square root and equal objects touch with the value."""
+        keys = {"lateralFriction": "friction", "rollingFriction": "rolling_friction",
+                "spinningFriction": "spinning_friction", "restitution": "restitution"}  # fmt: skip
+        return {arg: math.sqrt(self._object_value(name, key)) for arg, key in keys.items()}
+
+    def _make_dynamic(self, obj: SceneObject, group: int) -> Body:
+        c = self.client
+        margin = self.physics.margin_mm * 1e-3
+        vertices = obj.vertices * self.scale
+        volume, com, inertia = geometry.mass_properties(vertices, obj.faces)
+        override = self.physics.object(obj.name)
+        mass = override.mass if override.mass is not None else volume * self._object_value(obj.name, "density")
+        moments, axes = geometry.principal_frame(inertia * (mass / volume))
+        local = (vertices - com) @ axes  # body frame: centre of mass, principal axes
+        if geometry.is_convex(vertices, obj.faces):
+            shapes = [self._hull_shape(local, obj.faces, margin, obj.name)]
+        else:
+            parts = convex_parts(vertices, obj.faces)
+            log.info("%s is concave: %d convex parts", obj.name, len(parts))
+            # pybullet cannot change the margin of a link's shape: links keep its default,
+            # so their pieces are shrunk by that instead
+            margins = [margin] + [self._link_margin()] * (len(parts) - 1)
+            shapes = [self._hull_shape((part - com) @ axes, f, m, obj.name) for (part, f), m in zip(parts, margins)]
+        kwargs = {}
+        if len(shapes) > 1:
+            n = len(shapes) - 1
+            kwargs = dict(
+                linkMasses=[mass * _LINK_MASS_FRACTION] * n,
+                linkCollisionShapeIndices=[s for s, _ in shapes[1:]],
+                linkVisualShapeIndices=[-1] * n,
+                linkPositions=[[0.0, 0.0, 0.0]] * n,
+                linkOrientations=[[0.0, 0.0, 0.0, 1.0]] * n,
+                linkInertialFramePositions=[[0.0, 0.0, 0.0]] * n,
+                linkInertialFrameOrientations=[[0.0, 0.0, 0.0, 1.0]] * n,
+                linkParentIndices=[0] * n,
+                linkJointTypes=[p.JOINT_FIXED] * n,
+                linkJointAxis=[[0.0, 0.0, 1.0]] * n,
+            )
+        uid = p.createMultiBody(
+            baseMass=mass,
+            baseCollisionShapeIndex=shapes[0][0],
+            baseVisualShapeIndex=self._visual(local, obj),
+            basePosition=com.tolist(),
+            baseOrientation=geometry.quaternion_from_matrix(axes).tolist(),
+            physicsClientId=c,
+            **kwargs,
+        )
+        for link in range(-1, len(shapes) - 1):
+            p.changeDynamics(
+                uid, link, activationState=p.ACTIVATION_STATE_DISABLE_SLEEPING, physicsClientId=c, **self._contact(obj.name)
+            )
+        p.changeDynamics(uid, -1, collisionMargin=shapes[0][1], physicsClientId=c)
+        p.changeDynamics(uid, -1, localInertiaDiagonal=np.maximum(moments, 1e-12).tolist(), physicsClientId=c)
+        box = obj.box
+        return Body(obj.name, uid, False, float(mass), com, axes, box.lower, box.upper, obj, parts=len(shapes), group=group)
+
+    def _hull_shape(self, points: np.ndarray, faces: np.ndarray, margin: float, name: str) -> tuple[int, float]:
+        """A convex-hull collision shape of a convex mesh (metres, body frame) and its margin."""
+        hull = geometry.shrink_hull(points, faces, margin)
+        used = margin
+        while hull is None and used > 1e-7:
+            used /= 4.0  # too thin for the margin: a smaller one
+            hull = geometry.shrink_hull(points, faces, used)
+        if hull is None:  # thinner than any margin we would shrink by: keep the raw points
+            hull = np.asarray(points, dtype=np.float64)
+        if used != margin:
+            log.info("%s is thin: collision margin %.3g mm instead of %.3g mm", name, used * 1e3, margin * 1e3)
+        shape = p.createCollisionShape(p.GEOM_MESH, vertices=hull.tolist(), physicsClientId=self.client)
+        return shape, used
+
+    def _link_margin(self) -> float:
+        """The collision margin (m) pybullet gives a link's convex shape, measured once on a probe body."""
+        if getattr(self, "_link_margin_m", None) is None:
+            c = self.client
+            cube = np.array([[x, y, z] for x in (-0.01, 0.01) for y in (-0.01, 0.01) for z in (-0.01, 0.01)])
+            shape = p.createCollisionShape(p.GEOM_MESH, vertices=cube.tolist(), physicsClientId=c)
+            probe = p.createMultiBody(
+                1.0, shape, basePosition=[0, -1000, 0], linkMasses=[1.0], linkCollisionShapeIndices=[shape],
+                linkVisualShapeIndices=[-1], linkPositions=[[0, 0, 0]], linkOrientations=[[0, 0, 0, 1]],
+                linkInertialFramePositions=[[0, 0, 0]], linkInertialFrameOrientations=[[0, 0, 0, 1]],
+                linkParentIndices=[0], linkJointTypes=[p.JOINT_FIXED], linkJointAxis=[[0, 0, 1]], physicsClientId=c,
+            )  # fmt: skip
+            self._link_margin_m = float(p.getDynamicsInfo(probe, 0, physicsClientId=c)[-1])
+            p.removeBody(probe, physicsClientId=c)
+        return self._link_margin_m
+
+    def _settle(self) -> dict:
+        self.step(int(round(self.physics.settle_s / self.physics.time_step_s)))
+        return {b.name: self.moved(b) for b in self.bodies if not b.static}
+
+    # ------------------------------------------------------------------ queries
+    def body(self, name: str) -> Body:
+        """The Body of object ``name`` (KeyError-free: UnknownObjectError from the scene)."""
+        if name not in self._by_name:
+            self.scene.index(name)  # raises UnknownObjectError with the valid names
+        return self._by_name[name]
+
+    def body_of_uid(self, uid: int) -> Body | None:
+        """The Body with pybullet id ``uid``, or None (an effector, nothing)."""
+        return self._by_uid.get(uid)
+
+    def step(self, n: int) -> None:
+        """Advance the simulation ``n`` fixed steps."""
+        for _ in range(int(n)):
+            p.stepSimulation(physicsClientId=self.client)
+
+    def pose(self, body: Body) -> tuple[np.ndarray, np.ndarray]:
+        """(R (3, 3), t (3,) scene units): where the file's vertices are now, v' = R v + t."""
+        if body.static:
+            return np.eye(3), np.zeros(3)
+        position, quaternion = p.getBasePositionAndOrientation(body.uid, physicsClientId=self.client)
+        rotation = geometry.matrix_from_quaternion(quaternion) @ body.axes.T
+        t = (np.asarray(position) - rotation @ body.com) / self.scale
+        return rotation, t
+
+    def moved(self, body: Body) -> tuple[float, float]:
+        """(mm, degrees): how far the centre of the object's box moved, and how far it turned."""
+        rotation, t = self.pose(body)
+        shift = rotation @ body.center + t - body.center
+        return float(np.linalg.norm(shift) * self.scale * 1e3), geometry.rotation_angle_deg(rotation)
+
+    def lowest(self, body: Body) -> float:
+        """Lowest coordinate along up of the object's vertices now, scene units."""
+        rotation, t = self.pose(body)
+        return float(((body.obj.vertices @ rotation.T + t) @ self.up).min())
+
+    def lowest_in_file(self, body: Body) -> float:
+        """Lowest coordinate along up of the object's vertices in the file, scene units."""
+        return float((body.obj.vertices @ self.up).min())
+
+    def penetration(self, uid_a: int, uid_b: int, distance: float = 0.0) -> float:
+        """Deepest overlap (m, >= 0) between two bodies; 0 when they are apart or touch."""
+        points = p.getClosestPoints(uid_a, uid_b, distance, physicsClientId=self.client)
+        if not points:
+            return 0.0
+        return max(0.0, -min(pt[8] for pt in points))
+
+
+def convex_parts(vertices, faces) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Convex pieces of a concave closed mesh via pybullet's V-HACD: list of (vertices (k, 3), faces (j, 3)).
+
+    vertices (n, 3), faces (m, 3); the pieces are in the same frame and unit.
+    Files go to a temporary directory that is deleted afterwards.
+    """
+    verts = np.asarray(vertices, dtype=np.float64)
+    lines = [f"v {x:.9g} {y:.9g} {z:.9g}" for x, y, z in verts]
+    lines += [f"f {a + 1} {b + 1} {c + 1}" for a, b, c in np.asarray(faces)]
+    with tempfile.TemporaryDirectory(prefix="analogy-vhacd-") as tmp:
+        src, dst, logf = (str(Path(tmp) / n) for n in ("in.obj", "out.obj", "log.txt"))
+        Path(src).write_text("\n".join(lines) + "\n", encoding="ascii")
+        with quiet():
+            p.vhacd(src, dst, logf, resolution=VHACD_RESOLUTION)
+        text = Path(dst).read_text(encoding="ascii", errors="replace") if Path(dst).is_file() else ""
+    parts = _obj_parts(text)
+    if not parts:  # V-HACD failed: the hull is better than nothing
+        log.warning("convex decomposition failed; using the convex hull of the whole mesh")
+        return [(verts, np.asarray(faces))]
+    triangles = verts[np.asarray(faces)]
+    return [(_snap_inside(part, triangles), part_faces) for part, part_faces in parts]
+
+
+def _snap_inside(points: np.ndarray, triangles: np.ndarray) -> np.ndarray:
+    """``points`` (k, 3) with those outside the closed mesh moved to its nearest surface point.
+
+    V-HACD works on voxels, so its pieces stand out of the mesh by up to a voxel
+    (0.3 mm on a 100 mm object); snapping takes that back.
+    """
+    outside = geometry.winding_numbers(points, triangles) < 0.5
+    snapped = points.copy()
+    for i in np.flatnonzero(outside):
+        snapped[i], _, _ = geometry.closest_surface_point(points[i], triangles)
+    return snapped
+
+
+def _obj_parts(text: str) -> list[tuple[np.ndarray, np.ndarray]]:
+    """The ``o`` groups of V-HACD's OBJ output as (vertices, faces with local indices)."""
+    groups, vertices = [], []
+    for line in text.splitlines():
+        words = line.split()
+        if not words:
+            continue
+        if words[0] == "o":
+            groups.append((len(vertices), []))
+        elif words[0] == "v":
+            vertices.append([float(x) for x in words[1:4]])
+        elif words[0] == "f":
+            if not groups:
+                groups.append((0, []))
+            groups[-1][1].append([int(w.split("/")[0]) - 1 for w in words[1:4]])
+    all_vertices = np.array(vertices, dtype=np.float64).reshape(-1, 3)
+    parts = []
+    for first, faces in groups:
+        if len(faces) < 4:
+            continue
+        f = np.array(faces, dtype=np.int64)
+        used = np.unique(f)
+        remap = np.full(len(all_vertices), -1, dtype=np.int64)
+        remap[used] = np.arange(len(used))
+        parts.append((all_vertices[used], remap[f]))
+    return parts

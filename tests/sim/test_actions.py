@@ -1,0 +1,153 @@
+"""The three actions on tiny scenes whose answers are known, and the checks before simulating."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from analogy.errors import UsageError
+from sim import Verifier
+
+from .conftest import box, cylinder, floor, make
+
+
+@pytest.fixture
+def wall_verifier(wall_box):
+    scene, task = wall_box
+    with Verifier(scene, task) as verifier:
+        yield verifier
+
+
+def test_pulling_a_box_away_from_its_wall_exposes_the_wall_side(wall_verifier):
+    result = wall_verifier.trial("pull", [100, 50, 0], [1, 0, 0])  # grip the free right face, pull right
+    assert result.success, result.reason
+    assert result.exposed["left"] == 1.0
+    assert result.reason.startswith("goal reached: left exposed 1.00 >= 0.50")
+    assert result.moved["Box"][0] == pytest.approx(50.0, abs=2.0)  # stroke = 0.5 x 100 mm
+    assert result.stroke_mm == 50.0
+
+
+def test_pushing_a_box_into_its_wall_exposes_nothing(wall_verifier):
+    result = wall_verifier.trial("push", [100, 50, 0], [-1, 0, 0])
+    assert not result.success
+    assert result.reason == "no face exposed: left 0.00 < 0.50"
+    assert result.moved["Box"][0] < 1.0  # the force limit stops the fingertip at the wall
+    assert result.stage == "simulated" and result.steps > 0
+
+
+def test_spatula_slides_under_a_free_box_and_lifts_it():
+    scene, task = make([floor(), box("Box", [0, 0, -50], [100, 60, 50])], static=("Floor",), target="Box", expose=("bottom",))
+    with Verifier(scene, task) as verifier:
+        edges = (([100, 0, 0], [-1, 0, 0]), ([50, 0, 50], [0, 0, -1]), ([0, 0, 0], [1, 0, 0]), ([50, 0, -50], [0, 0, 1]))
+        for point, vector in edges:  # under each bottom edge, towards the box
+            result = verifier.trial("spatula", point, vector)
+            assert result.success, (point, result.reason)
+            assert result.moved["Box"][0] < 30.0  # lifted and tilted, not shoved away
+            assert not result.released.success  # let go, it falls back onto the floor
+
+
+def test_pushing_the_middle_book_sideways_moves_its_neighbour_and_fails_still():
+    objects = [floor("Shelf")]
+    for i, (name, height) in enumerate((("Left", 180), ("Book", 240), ("Right", 180))):
+        objects.append(box(name, [-60 + 40 * i, 0, -75], [-20 + 40 * i, height, 75]))
+    scene, task = make(objects, static=("Shelf",), target="Book", expose=("left", "right"), mode="all", still=("Left", "Right"))
+    with Verifier(scene, task) as verifier:
+        result = verifier.trial("push", [-20, 220, 0], [1, 0, 0])  # above the left book, push right
+    assert not result.success
+    assert "Right moved" in result.reason and "(limit 10 mm / 10 deg)" in result.reason
+    mm, deg = result.moved["Right"]
+    assert mm >= 10.0 or deg >= 10.0
+    assert result.moved["Left"][0] < 1.0
+
+
+def test_pushing_the_middle_book_back_exposes_its_sides(three_books):
+    scene, task = three_books
+    with Verifier(scene, task) as verifier:
+        result = verifier.trial("push", [0, 90, 75], [0, 0, -1])
+    assert result.success, result.reason
+    assert result.moved["Book"][0] == pytest.approx(75.0, abs=3.0)
+    assert max(result.moved["Left"][0], result.moved["Right"][0]) < 2.0
+
+
+@pytest.mark.parametrize("shape, rolls", [("can", True), ("box", False)])
+def test_a_pushed_can_rolls_and_a_box_slides(shape, rolls):
+    body = cylinder("Thing", [0, 30, 0], 30, 100, axis="z") if shape == "can" else box("Thing", [-30, 0, -50], [30, 60, 50])
+    scene, task = make([floor(), body], static=("Floor",), target="Thing", expose=("bottom",))
+    with Verifier(scene, task) as verifier:
+        result = verifier.trial("push", [-30, 30, 0], [1, 0, 0])
+    mm, deg = result.moved["Thing"]
+    assert mm > 20.0
+    if rolls:
+        assert deg > 60.0  # turned about its axis: it rolled
+    else:
+        assert deg < 5.0
+
+
+def test_the_force_limit_bounds_the_action():
+    def push(mass):
+        scene, task = make(
+            [floor(), box("Box", [0, 0, -50], [100, 100, 50])], static=("Floor",), target="Box", expose=("bottom",),
+            extra={"physics": {"objects": {"Box": {"mass": mass}}}},
+        )  # fmt: skip
+        with Verifier(scene, task) as verifier:
+            return verifier.trial("push", [0, 50, 0], [1, 0, 0]).moved["Box"][0]
+
+    assert push(1.0) > 45.0  # 5 N of friction: the stroke (50 mm) goes through
+    assert push(100.0) < 1.0  # 490 N of friction against a 50 N drive: it does not move
+
+
+@pytest.fixture
+def lipped():
+    """The wall box with a static lip 15 mm to the right of the box (10 mm thick)."""
+    objects = [floor(), box("Wall", [-20, 0, -150], [0, 200, 150]), box("Box", [0, 0, -50], [100, 100, 50])]
+    objects.append(box("Lip", [115, 0, -100], [125, 200, 100]))
+    scene, task = make(objects, static=("Floor", "Wall", "Lip"), target="Box", expose=("left",))
+    with Verifier(scene, task) as verifier:
+        yield verifier
+
+
+@pytest.mark.parametrize(
+    "op, point, vector, reason",
+    [
+        ("push", [120, 50, 0], [-1, 0, 0], "the point (120, 50, 0) lies 5.0 mm inside Lip"),
+        ("push", [100, 50, 0], [-1, 0, 0], "the fingertip cannot reach the point: 5 mm before its start"),
+        ("pull", [100, 50, 0], [1, 0, 0], "the gripper cannot reach the point"),
+        ("pull", [0, 50, 0], [1, 0, 0], "the gripper's start position overlaps static Wall by 12.0 mm"),
+        ("pull", [150, 50, 0], [1, 0, 0], "the pull point (150, 50, 0) is 50.0 mm from Box's surface (limit 5 mm)"),
+        ("spatula", [100, 0, 0], [-1, 0, 0], "the blade's start position overlaps static Lip"),
+        ("push", [50, 100, 0], [0, 1, 0], "the fingertip would start 12.0 mm inside the target"),
+        ("push", [50, 50, 50], [0, 0, 0], "the vector is zero"),
+        ("push", [50, 50, np.nan], [0, 0, 1], "not finite"),
+    ],
+)
+def test_bad_suggestions_fail_before_simulating_with_a_reason(lipped, op, point, vector, reason):
+    result = lipped.trial(op, point, vector)
+    assert not result.success
+    assert result.stage == "rejected" and result.steps == 0
+    assert reason in result.reason
+    assert result.moved["Box"][0] < 0.5  # nothing happened
+    assert result.released.exposed == result.exposed
+
+
+def test_the_way_in_from_above_is_free(lipped):
+    result = lipped.trial("push", [50, 100, 0], [0, -1, 0])
+    assert result.stage == "simulated"
+
+
+@pytest.mark.parametrize(
+    "op, point, vector", [("poke", [0, 0, 0], [1, 0, 0]), ("push", [0, 0], [1, 0, 0]), ("push", [0, 0, 0], "x")]
+)
+def test_malformed_suggestions_are_usage_errors(wall_verifier, op, point, vector):
+    with pytest.raises(UsageError):
+        wall_verifier.trial(op, point, vector)
+
+
+def test_a_target_pushed_off_its_table_has_fallen():
+    objects = [box("Table", [-100, -20, -100], [100, 0, 100]), box("Ground", [-400, -320, -400], [400, -300, 400])]
+    objects.append(box("Box", [40, 0, -30], [100, 60, 30]))
+    scene, task = make(objects, static=("Table", "Ground"), target="Box", expose=("bottom",))
+    with Verifier(scene, task) as verifier:
+        result = verifier.trial("push", [40, 30, 0], [1, 0, 0], verifier.actions.with_overrides(stroke_mm=100))
+    assert not result.success
+    assert result.failures == ("dropped",)  # its bottom may well face up now: it fell, that decides
+    assert "the target fell: its lowest point dropped 30" in result.reason and "(limit 50 mm)" in result.reason

@@ -1,0 +1,99 @@
+"""sim.params: defaults, the task file's [physics] / [actions] / [check] tables, overrides."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from analogy.errors import TaskFileError, UsageError
+from analogy.task import Task
+from sim.params import ActionParams, CheckParams, ObjectPhysics, PhysicsParams
+
+
+def _task(**extra) -> Task:
+    return Task(path=Path("scene.toml"), scene_file=Path("scene.obj"), extra=extra)
+
+
+def test_defaults_are_documented_values():
+    physics, actions, check = PhysicsParams(), ActionParams(), CheckParams()
+    assert (physics.density, physics.friction, physics.time_step_s) == (600.0, 0.5, 1.0 / 240.0)
+    assert (actions.stroke_mm, actions.stroke_fraction, actions.force_n, actions.fingertip_radius_mm) == (None, 0.5, 50.0, 5.0)
+    assert (check.fraction, check.clearance_mm, check.still_mm, check.still_deg, check.drop_mm) == (0.5, 10.0, 10.0, 10.0, 50.0)
+    for params in (physics, actions, check):
+        assert params.validate() is None
+
+
+def test_from_task_reads_every_table_and_object_overrides():
+    task = _task(
+        physics={"density": 300, "friction": 0.4, "objects": {"Object.3": {"density": 100.0, "friction": 0.2}}},
+        actions={"stroke_mm": 60, "force_n": 30},
+        check={"clearance_mm": 15, "grid": 4},
+    )
+    physics = PhysicsParams.from_task(task)
+    assert physics.density == 300.0 and physics.friction == 0.4
+    assert physics.object("Object.3") == ObjectPhysics(density=100.0, friction=0.2)
+    assert physics.object("Object.9") == ObjectPhysics()
+    actions = ActionParams.from_task(task)
+    assert actions.stroke_mm == 60.0 and actions.force_n == 30.0
+    check = CheckParams.from_task(task)
+    assert check.clearance_mm == 15.0 and check.grid == 4 and isinstance(check.grid, int)
+
+
+def test_action_and_check_keys_may_live_in_physics_but_the_specific_table_wins():
+    task = _task(physics={"force_n": 20, "fraction": 0.7}, actions={"force_n": 40})
+    assert ActionParams.from_task(task).force_n == 40.0
+    assert CheckParams.from_task(task).fraction == 0.7
+    assert PhysicsParams.from_task(task).density == 600.0
+
+
+def test_a_task_without_tables_gives_the_defaults():
+    task = _task()
+    assert PhysicsParams.from_task(task) == PhysicsParams()
+    assert ActionParams.from_task(task) == ActionParams()
+    assert CheckParams.from_task(task) == CheckParams()
+
+
+@pytest.mark.parametrize(
+    "extra, match",
+    [
+        ({"physics": {"densty": 3}}, "unknown key 'densty'"),
+        ({"actions": {"stroke": 3}}, "unknown key 'stroke'"),
+        ({"physics": {"density": -1}}, "density must be > 0"),
+        ({"physics": {"density": "heavy"}}, "density must be a number"),
+        ({"physics": {"objects": {"A": {"colour": 1}}}}, "unknown key 'colour'"),
+        ({"physics": {"objects": {"A": {"mass": 0}}}}, "mass must be > 0"),
+        ({"check": {"fraction": 1.5}}, r"fraction must be in \(0, 1\]"),
+        ({"check": {"grid": 2.5}}, "grid must be a whole number"),
+        ({"actions": {"stroke_min_mm": 50, "stroke_max_mm": 10}}, "stroke_min_mm"),
+        ({"physics": {"static_shape": "hull"}}, "static_shape must be one of"),
+        ({"physics": 3}, r"\[physics\] must be a table"),
+    ],
+)
+def test_bad_task_tables_raise_task_file_errors_naming_the_key(extra, match):
+    task = _task(**extra)
+    with pytest.raises(TaskFileError, match=match) as info:
+        PhysicsParams.from_task(task)
+        ActionParams.from_task(task)
+        CheckParams.from_task(task)
+    assert "scene.toml" in str(info.value)
+
+
+def test_overrides_replace_fields_ignore_none_and_reject_bad_values():
+    params = ActionParams.from_task(_task(actions={"force_n": 30}), stroke_mm=40, force_n=None)
+    assert params.stroke_mm == 40.0 and params.force_n == 30.0
+    assert params.with_overrides(speed_mm_s=100).speed_mm_s == 100.0
+    with pytest.raises(UsageError, match="no parameter 'speed'"):
+        params.with_overrides(speed=100)
+    with pytest.raises(UsageError, match="force_n must be > 0"):
+        params.with_overrides(force_n=0)
+    with pytest.raises(UsageError, match="must be a number"):
+        CheckParams().with_overrides(fraction="half")
+
+
+def test_stroke_is_a_fraction_of_the_extent_clamped():
+    params = ActionParams()
+    assert params.stroke_for(150.0) == 75.0
+    assert params.stroke_for(10.0) == params.stroke_min_mm
+    assert params.stroke_for(1000.0) == params.stroke_max_mm
+    assert params.with_overrides(stroke_mm=33).stroke_for(1000.0) == 33.0

@@ -1,0 +1,175 @@
+"""sim.verify: the result's shape, its poses, determinism, and the errors for bad tasks."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+
+from analogy.errors import AnalogyError, TaskFileError, UsageError
+from sim import GoalAlreadyMetError, NoGoalError, UnstableSceneError, Verifier, World, geometry, verify
+from sim._bullet import p
+
+from .conftest import box, floor, l_prism, make
+
+SUGGESTIONS = [
+    ("pull", [100, 50, 0], [1, 0, 0]),
+    ("push", [100, 50, 0], [-1, 0, 0]),
+    ("spatula", [100, 0, 0], [-1, 0, 0]),
+    ("pull", [50, 100, 0], [1, 1, 0]),
+    ("pull", [150, 50, 0], [1, 0, 0]),  # rejected: 50 mm from the box
+]
+
+
+def test_to_dict_has_exactly_the_documented_keys(wall_box):
+    scene, task = wall_box
+    with Verifier(scene, task) as verifier:
+        result = verifier.trial("pull", [100, 50, 0], [1, 0, 0])
+    data = result.to_dict()
+    assert list(data) == ["success", "reason", "exposed", "moved", "final_poses", "released"]
+    assert list(data["released"]) == ["success", "reason", "exposed", "moved", "final_poses"]
+    assert list(data["exposed"]) == ["left"]
+    assert list(data["moved"]) == ["Floor", "Wall", "Box"]
+    assert set(data["final_poses"]["Box"]) == {"position", "quaternion"}
+    assert data["final_poses"]["Wall"] == {"position": [0.0, 0.0, 0.0], "quaternion": [0.0, 0.0, 0.0, 1.0]}
+    assert all(len(v) == 2 for v in data["moved"].values())
+    json.dumps(data)  # plain JSON types only
+
+
+def test_failures_name_the_conditions(wall_box):
+    scene, task = wall_box
+    with Verifier(scene, task) as verifier:
+        assert verifier.trial("pull", [100, 50, 0], [1, 0, 0]).failures == ()
+        assert verifier.trial("push", [100, 50, 0], [-1, 0, 0]).failures == ("exposed",)
+        assert verifier.trial("pull", [150, 50, 0], [1, 0, 0]).failures == ("rejected",)
+
+
+def test_final_pose_moves_the_file_vertices_onto_the_body(wall_box):
+    """position/quaternion take the object's vertices as written to where the body is."""
+    scene, task = wall_box
+    with Verifier(scene, task) as verifier:
+        result = verifier.trial("pull", [50, 100, 0], [1, 1, 0])  # tilts the box
+        world = verifier.world
+        position, quaternion = result.released.final_poses["Box"]  # the world holds the released state now
+        rotation = geometry.matrix_from_quaternion(quaternion)
+        got_r, got_t = world.pose(world.body("Box"))
+        np.testing.assert_allclose(rotation, got_r, atol=1e-8)
+        np.testing.assert_allclose(position, got_t, atol=1e-5)
+        # centre of the file box, moved, is where pybullet has the body's centre of mass (a box: the same point)
+        body = world.body("Box")
+        com = np.asarray(p.getBasePositionAndOrientation(body.uid, physicsClientId=world.client)[0]) / world.scale
+        np.testing.assert_allclose(rotation @ body.center + np.asarray(position), com, atol=1e-4)
+        assert result.moved["Box"][1] > 1.0
+
+
+def test_same_inputs_same_bytes_fresh_and_reset_worlds(wall_box):
+    scene, task = wall_box
+    fresh = []
+    for suggestion in SUGGESTIONS:
+        with Verifier(scene, task) as verifier:
+            fresh.append(json.dumps(verifier.trial(*suggestion).to_dict()))
+    with Verifier(scene, task) as verifier:
+        reused = [json.dumps(r.to_dict()) for r in verifier.run(SUGGESTIONS)]
+        backwards = [json.dumps(verifier.trial(*s).to_dict()) for s in reversed(SUGGESTIONS)][::-1]
+    assert reused == fresh
+    assert backwards == fresh
+    assert len(set(fresh)) == len(fresh)
+
+
+def test_determinism_on_three_books_with_every_operation(three_books):
+    scene, task = three_books
+    suggestions = [("push", [0, 90, 75], [0, 0, -1]), ("spatula", [0, 0, 75], [0, 0, -1]), ("pull", [0, 180, 60], [0, 1, 0])]
+    with Verifier(scene, task) as a:
+        first = [a.trial(*s).to_dict() for s in suggestions]
+        again = [a.trial(*s).to_dict() for s in suggestions]
+    with Verifier(scene, task) as b:
+        other = [b.trial(*s).to_dict() for s in reversed(suggestions)][::-1]
+    assert first == again == other
+
+
+def test_determinism_with_a_concave_decomposed_object():
+    """Bodies with fixed links (convex pieces) are known to trouble restoreState: not here."""
+    objects = [floor(), l_prism("L", 0.0), box("Small", [40, 20, 10], [70, 50, 40]), box("Block", [100, 0, 0], [150, 50, 50])]
+    scene, task = make(objects, static=("Floor",), target="Small", expose=("bottom",))
+    suggestions = [("pull", [55, 50, 25], [0, 1, 0]), ("spatula", [55, 20, 40], [0, 0, -1]), ("push", [0, 50, 25], [1, 0, 0])]
+    with Verifier(scene, task) as verifier:
+        reused = [r.to_dict() for r in verifier.run(suggestions)]
+    fresh = []
+    for suggestion in suggestions:
+        with Verifier(scene, task) as verifier:
+            fresh.append(verifier.trial(*suggestion).to_dict())
+    assert reused == fresh
+    assert reused[0]["success"] and reused[1]["success"]  # lifted out of the notch, or a blade slid under it
+
+
+def test_verify_on_a_scene_builds_and_on_a_world_reuses(wall_box):
+    scene, task = wall_box
+    built = verify(scene, task, "pull", [100, 50, 0], [1, 0, 0])
+    with World(scene, task) as world:
+        reused = verify(world, None, "pull", [100, 50, 0], [1, 0, 0])
+        assert verify(world, task, "pull", [100, 50, 0], [1, 0, 0]).to_dict() == reused.to_dict()
+    assert built.to_dict() == reused.to_dict()
+    assert built.success and built.op == "pull" and built.point == (100.0, 50.0, 0.0)
+
+
+def test_released_is_reported_but_does_not_decide():
+    scene, task = make([floor(), box("Box", [0, 0, 0], [100, 60, 100])], static=("Floor",), target="Box", expose=("bottom",))
+    with Verifier(scene, task) as verifier:
+        result = verifier.trial("pull", [50, 60, 50], [0, 1, 0])  # lift it by its top
+    assert result.success  # while held, it hangs 30 mm above the floor
+    assert result.moved["Box"][0] == pytest.approx(30.0, abs=1.0)  # stroke: 0.5 x 60 mm
+    assert not result.released.success  # let go, it drops back
+    assert result.released.reason == "no face exposed: bottom 0.00 < 0.50"
+    assert result.released.moved["Box"][0] < 1.0
+
+
+def test_task_without_a_goal_raises(wall_box):
+    scene, task = wall_box
+    with pytest.raises(NoGoalError, match="no goal.*target"):
+        Verifier(scene, dataclasses.replace(task, target=None, expose=()))
+    with pytest.raises(NoGoalError, match="expose lists no face"):
+        Verifier(scene, dataclasses.replace(task, expose=()))
+    assert issubclass(NoGoalError, TaskFileError)
+
+
+def test_a_static_target_is_a_task_error(wall_box):
+    scene, task = wall_box
+    with pytest.raises(TaskFileError, match="listed as static"):
+        Verifier(scene, dataclasses.replace(task, static=("Floor", "Wall", "Box")))
+
+
+def test_a_goal_that_already_holds_means_the_task_is_wrong(wall_box):
+    scene, task = wall_box
+    with pytest.raises(GoalAlreadyMetError, match="already holds.*right exposed 1.00"):
+        Verifier(scene, dataclasses.replace(task, expose=("right",)))
+    # "any" with one exposed face already holds too
+    with pytest.raises(GoalAlreadyMetError):
+        Verifier(scene, dataclasses.replace(task, expose=("left", "top"), expose_mode="any"))
+    # "all" with one blocked face is a fine task
+    with Verifier(scene, dataclasses.replace(task, expose=("left", "top"), expose_mode="all")) as verifier:
+        assert verifier.baseline.exposed == {"left": 0.0, "top": 1.0}
+
+
+def test_unstable_scene_raises_before_any_trial():
+    scene, task = make([floor(), box("Floater", [0, 5, 0], [50, 55, 50])], static=("Floor",), target="Floater", expose=("bottom",))
+    with pytest.raises(UnstableSceneError, match="Floater"):
+        Verifier(scene, task)
+    assert issubclass(UnstableSceneError, AnalogyError)
+
+
+def test_a_world_of_another_task_is_refused(wall_box):
+    scene, task = wall_box
+    with World(scene, task) as world:
+        with pytest.raises(UsageError, match="another task"):
+            Verifier(scene, dataclasses.replace(task, target="Wall", static=("Floor",)), world=world)
+
+
+def test_goal_check_parameters_change_the_verdict(wall_box):
+    from sim import CheckParams
+
+    scene, task = wall_box
+    with Verifier(scene, task, check=CheckParams(clearance_mm=80.0)) as verifier:
+        result = verifier.trial("pull", [100, 50, 0], [1, 0, 0])  # 50 mm away from the wall: not 80
+    assert not result.success and result.exposed["left"] == 0.0

@@ -1,0 +1,175 @@
+"""sim.world: building, masses, poses in the file's frame, settling, unstable scenes, reset."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import dataclasses
+
+from sim import ObjectPhysics, PhysicsParams, UnstableSceneError, World, geometry
+from sim._bullet import p
+
+from .conftest import box, floor, l_prism, make
+
+
+def test_bodies_masses_and_static_objects(wall_box):
+    scene, task = wall_box
+    with World(scene, task) as world:
+        assert [b.name for b in world.bodies] == ["Floor", "Wall", "Box"]
+        assert world.body("Floor").static and world.body("Floor").mass == 0.0
+        # 100 mm cube, density 600 kg/m^3
+        assert world.body("Box").mass == pytest.approx(0.6)
+        assert world.target.name == "Box"
+        assert world.scale == 0.001
+        np.testing.assert_array_equal(world.up, [0.0, 1.0, 0.0])
+
+
+def test_per_object_density_and_mass_overrides(wall_box):
+    scene, task = wall_box
+    physics = PhysicsParams(objects=(("Box", ObjectPhysics(density=100.0)),))
+    with World(scene, task, physics) as world:
+        assert world.body("Box").mass == pytest.approx(0.1)
+    task2 = dataclasses.replace(task, extra={"physics": {"objects": {"Box": {"mass": 2.5}}}})
+    with World(scene, task2) as world:
+        assert world.body("Box").mass == pytest.approx(2.5)
+
+
+def test_settled_scene_stays_put_and_poses_are_identity(wall_box):
+    scene, task = wall_box
+    with World(scene, task) as world:
+        for name, (mm, deg) in world.drift.items():
+            assert mm < 0.1 and deg < 0.1, name
+        rotation, t = world.pose(world.body("Box"))
+        np.testing.assert_allclose(rotation, np.eye(3), atol=1e-3)
+        np.testing.assert_allclose(t, 0.0, atol=0.1)
+        assert world.pose(world.body("Wall"))[1].tolist() == [0.0, 0.0, 0.0]
+
+
+def test_pose_is_the_motion_of_the_file_vertices():
+    """Teleport a rotated, off-centre body and read back v' = R v + t in scene units."""
+    objects = [floor(), box("Block", [50, 0, 20], [130, 40, 60])]
+    scene, task = make(objects, static=("Floor",))
+    with World(scene, task) as world:
+        body = world.body("Block")
+        angle = np.radians(30.0)
+        rotation = np.array([[np.cos(angle), 0, np.sin(angle)], [0, 1, 0], [-np.sin(angle), 0, np.cos(angle)]])
+        t = np.array([5.0, 200.0, -7.0])  # scene units (mm)
+        com = rotation @ body.com + t * world.scale
+        p.resetBasePositionAndOrientation(
+            body.uid, com.tolist(), geometry.quaternion_from_matrix(rotation @ body.axes).tolist(), physicsClientId=world.client
+        )
+        got_r, got_t = world.pose(body)
+        np.testing.assert_allclose(got_r, rotation, atol=1e-9)
+        np.testing.assert_allclose(got_t, t, atol=1e-6)
+        # and the body's surface is where the moved file box is: rays from outside along its
+        # own axes through its centre hit it at its half sizes (40, 20, 20 mm)
+        centre = (rotation @ body.center + t) * world.scale
+        for axis, half in zip(rotation.T, (40.0, 20.0, 20.0)):
+            start = centre + axis * 0.2
+            hit = p.rayTest(start.tolist(), centre.tolist(), physicsClientId=world.client)[0]
+            assert hit[0] == body.uid
+            assert np.linalg.norm(np.asarray(hit[3]) - centre) * 1e3 == pytest.approx(half, abs=0.01)
+
+
+def test_touching_objects_stay_touching_within_the_settle_tolerance():
+    """The collision-margin fix: a stack of touching boxes does not float apart."""
+    objects = [floor()] + [box(f"B{i}", [0, 40 * i, 0], [60, 40 * (i + 1), 60]) for i in range(4)]
+    objects += [box("Side", [60, 0, 0], [100, 160, 60])]
+    scene, task = make(objects, static=("Floor",))
+    with World(scene, task) as world:
+        for name, (mm, deg) in world.drift.items():
+            assert mm < 0.3 and deg < 0.3, (name, mm, deg)
+
+
+def test_bullet_margin_lifts_an_unshrunk_book_and_the_world_does_not():
+    """The problem the hull shrink solves, measured: pybullet's 1 mm default margin lifts a book ~2 mm."""
+    client = p.connect(p.DIRECT)
+    try:
+        p.setGravity(0, -9.81, 0, physicsClientId=client)
+        slab = box("Floor", [-0.3, -0.02, -0.3], [0.3, 0.0, 0.3])
+        book = box("Book", [-0.02, -0.09, -0.075], [0.02, 0.09, 0.075])  # centred: its origin is its centre
+        shapes = [p.createCollisionShape(p.GEOM_MESH, vertices=o.vertices.tolist(), physicsClientId=client) for o in (slab, book)]
+        p.createMultiBody(0.0, shapes[0], physicsClientId=client)
+        uid = p.createMultiBody(0.65, shapes[1], basePosition=[0, 0.09, 0], physicsClientId=client)
+        for _ in range(240):
+            p.stepSimulation(physicsClientId=client)
+        lift_mm = (p.getBasePositionAndOrientation(uid, physicsClientId=client)[0][1] - 0.09) * 1e3
+    finally:
+        p.disconnect(physicsClientId=client)
+    assert 1.5 < lift_mm < 2.5
+    scene, task = make([floor(), box("Book", [0, 0, 0], [40, 180, 150])], static=("Floor",))
+    for margin in (0.1, 1.0):  # shrunk hulls: the margin no longer lifts anything
+        with World(scene, task, PhysicsParams(margin_mm=margin)) as world:
+            assert world.drift["Book"][0] < 0.1
+
+
+def test_floating_object_is_reported_unstable_with_its_name():
+    objects = [floor(), box("Floater", [0, 5, 0], [50, 55, 50]), box("Rest", [100, 0, 0], [150, 50, 50])]
+    scene, task = make(objects, static=("Floor",))
+    with pytest.raises(UnstableSceneError, match="Floater moved 5.0") as info:
+        World(scene, task)
+    assert set(info.value.moved) == {"Floater"}
+    assert "tiny.obj" in str(info.value)
+
+
+def test_overlapping_objects_are_reported_unstable_with_their_names():
+    objects = [floor(), box("A", [0, 0, 0], [50, 50, 50]), box("B", [45, 0, 0], [95, 50, 50]), box("C", [200, 0, 0], [250, 50, 50])]
+    scene, task = make(objects, static=("Floor",))
+    with pytest.raises(UnstableSceneError) as info:
+        World(scene, task)
+    assert set(info.value.moved) == {"A", "B"}
+
+
+def test_not_strict_keeps_an_unstable_world_and_reports_drift():
+    scene, task = make([floor(), box("Floater", [0, 5, 0], [50, 55, 50])], static=("Floor",))
+    with World(scene, task, strict=False) as world:
+        mm, _ = world.drift["Floater"]
+        assert mm == pytest.approx(5.0, abs=0.3)
+
+
+def test_z_up_scene_in_centimetres_falls_along_z():
+    objects = [box("Floor", [-30, -30, -2], [30, 30, 0]), box("Cube", [0, 0, 1], [10, 10, 11])]  # 1 cm above the floor
+    scene, task = make(objects, static=("Floor",), unit="cm", up="z")
+    with World(scene, task, strict=False) as world:
+        np.testing.assert_array_equal(world.up, [0.0, 0.0, 1.0])
+        rotation, t = world.pose(world.body("Cube"))
+        np.testing.assert_allclose(t, [0.0, 0.0, -1.0], atol=0.02)  # scene units: cm
+        assert world.body("Cube").mass == pytest.approx(0.6)  # 10 cm cube, 1 litre
+
+
+def test_concave_dynamic_object_is_decomposed_and_holds_a_box_in_its_notch():
+    """A box resting inside an L's notch would be pushed out if the L were its convex hull."""
+    objects = [floor(), l_prism("L", 0.0), box("Small", [40, 20, 10], [70, 50, 40])]
+    scene, task = make(objects, static=("Floor",))
+    with World(scene, task) as world:
+        assert world.body("L").parts > 1
+        assert world.drift["Small"][0] < 0.5
+
+
+def test_reset_restores_the_settled_state_exactly(wall_box):
+    scene, task = wall_box
+    with World(scene, task) as world:
+        body = world.body("Box")
+        before = p.getBasePositionAndOrientation(body.uid, physicsClientId=world.client)
+        p.resetBaseVelocity(body.uid, [0.5, 0, 0], [0, 0, 0], physicsClientId=world.client)
+        world.step(50)
+        assert p.getBasePositionAndOrientation(body.uid, physicsClientId=world.client) != before
+        world.reset()
+        assert p.getBasePositionAndOrientation(body.uid, physicsClientId=world.client) == before
+
+
+def test_two_builds_settle_identically(three_books):
+    scene, task = three_books
+    with World(scene, task) as a, World(scene, task) as b:
+        assert a.drift == b.drift
+        assert a.client != b.client
+
+
+def test_unknown_static_name_is_a_task_error(wall_box):
+    from analogy.errors import TaskFileError
+
+    scene, task = wall_box
+    bad = dataclasses.replace(task, static=("Floor", "Shelf"))
+    with pytest.raises(TaskFileError, match="'Shelf'"):
+        World(scene, bad)
