@@ -75,12 +75,6 @@ SUGGESTIONS = {
     },
 }
 
-#: The big boxes of box-corner(-2) weigh 130 kg and 11 kg at the default density (600 kg/m^3,
-#: solid wood): no 50 N robot moves them. Empty cardboard boxes (50 kg/m^3) are what the scenes
-#: show; until their task files say so in [physics], the tests say it here.
-PHYSICS = {"box-corner": {"density": 50.0}, "box-corner-2": {"density": 50.0}}
-
-
 def _ids(paths):
     return [p.stem for p in paths]
 
@@ -103,7 +97,7 @@ def test_shipped_goal_fails_untouched_and_the_known_actions_reach_it(path):
     if path.stem not in SUGGESTIONS:
         pytest.skip(f"no known suggestion for {path.stem} yet")
     scene, task = load_shipped(path)
-    physics = PhysicsParams.from_task(task, **PHYSICS.get(path.stem, {}))
+    physics = PhysicsParams.from_task(task)
     with Verifier(scene, task, physics=physics) as verifier:  # raises if the goal already holds
         assert not verifier.baseline.success
         for op, (point, vector) in SUGGESTIONS[path.stem].items():
