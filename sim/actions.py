@@ -1,8 +1,10 @@
 """The three robot actions, each a bounded motion with a force limit.
 
-- push:    a rigid spherical fingertip starts ``gap_mm`` outside the point
-           (backed off along -vector) and is driven along the vector by
-           gap + stroke. It can only push.
+- push:    a rigid spherical fingertip touches the surface at the point
+           (centre one radius out along the surface normal), backs off
+           ``gap_mm`` against the vector and is driven along it by gap +
+           stroke. It can only push: a vector that does not point into the
+           target there is refused.
 - pull:    a point-to-point attachment (suction or pinch) is made at the
            target's surface point nearest the given point and its anchor is
            driven along the vector by the stroke.
@@ -139,10 +141,22 @@ def _fmt(v) -> str:
 
 
 def _plan_push(world, point, direction, stroke_mm, params: ActionParams) -> Plan | str:
+    """The fingertip touches the surface at the point (its centre one radius out along the
+    surface normal there), backs off ``gap_mm`` against the vector, and is driven by gap + stroke.
+    """
     radius = params.fingertip_radius_mm * 1e-3
     gap = params.gap_mm * 1e-3
-    point_m = point * world.scale
-    start = point_m - direction * (radius + gap)
+    target = world.target
+    nearest, _distance, normal = _surface_point(point, target.obj.triangles)
+    rotation, t = world.pose(target)
+    outward = rotation @ normal
+    if float(outward @ direction) >= -1e-6:
+        return (
+            f"the push vector {_fmt(direction)} does not point into {target.name} at {_fmt(point)} "
+            f"(outward normal {_fmt(np.round(outward, 3))}): a fingertip can only push"
+        )
+    contact = (rotation @ nearest + t) * world.scale
+    start = contact + outward * radius - direction * gap
     end = start + direction * (gap + stroke_mm * 1e-3)
     shape = ("sphere", radius)
     identity = np.array([0.0, 0.0, 0.0, 1.0])

@@ -115,7 +115,7 @@ def lipped():
         ("pull", [0, 50, 0], [1, 0, 0], "the gripper's start position overlaps static Wall by 12.0 mm"),
         ("pull", [150, 50, 0], [1, 0, 0], "the pull point (150, 50, 0) is 50.0 mm from Box's surface (limit 5 mm)"),
         ("spatula", [100, 0, 0], [-1, 0, 0], "the blade's start position overlaps static Lip"),
-        ("push", [50, 100, 0], [0, 1, 0], "the fingertip would start 12.0 mm inside the target"),
+        ("push", [50, 100, 0], [0, 1, 0], "does not point into Box at (50, 100, 0)"),
         ("push", [50, 50, 50], [0, 0, 0], "the vector is zero"),
         ("push", [50, 50, np.nan], [0, 0, 1], "not finite"),
     ],

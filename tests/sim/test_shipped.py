@@ -42,7 +42,6 @@ SUGGESTIONS = {
         "pull": ([-40, 210, 155], [1, 0, 1]),  # 1.00 exposed; 12/12 of jittered variants pass
     },
     "boxes-shelf-2": {
-        "push": ([17.593, 110, 145], [0, 1, 1]),  # 0.53 exposed; 7/12 of jittered variants pass
         "pull": ([17.593, 160, 270], [1, 1, 0]),  # 0.92 exposed; 12/12 of jittered variants pass
         "spatula": ([-232.407, 110, 145], [1, 0, 0]),  # 0.62 exposed; 10/12 of jittered variants pass
     },
