@@ -134,10 +134,7 @@ def _fmt(values) -> str:
 def cmd_solve(args) -> int:
     from analogy.scoring import get_scorer
     from analogy.solve import solution_to_dict, solve
-    from analogy.teach import blocked_summary
 
-    if args.verify:
-        raise UsageError("--verify (physics verification) is not available yet; it arrives with the sim package")
     scene, task = _load(args)
     contacts = _contacts(scene, args)
     target = _target(args, scene, task, contacts)
@@ -148,25 +145,97 @@ def cmd_solve(args) -> int:
         scene, target, examples, contact_method=args.contact, tolerance=args.tolerance, weights=weights,
         top_examples=args.top_scenes, top_rotations=args.top_rotations,
     )
-    if args.json:
-        _emit_json(solution_to_dict(solution))
+    if not args.verify:
+        for flag in ("verify_all", "render", "save"):
+            if getattr(args, flag):
+                raise UsageError(f"--{flag.replace('_', '-')} needs --verify")
+        if args.json:
+            _emit_json(solution_to_dict(solution))
+        else:
+            _print_solution(solution)
         return EXIT_OK
-    print(f"{scene.name}: target {target} ({scene.unit}, {scene.up}-up), blocked: {blocked_summary(solution.levels)}")
+    return _verify_and_report(args, solution, task, target)
+
+
+def _sim_params(args, task):
+    """Physics, action and check parameters: the task file's, overridden by the command line."""
+    from sim.params import ActionParams, CheckParams, PhysicsParams
+
+    actions = ActionParams.from_task(task, stroke_mm=args.stroke, speed_mm_s=args.speed, force_n=args.force, hold_s=args.hold)
+    check = CheckParams.from_task(task, clearance_mm=args.clearance, fraction=args.fraction)
+    return PhysicsParams.from_task(task), actions, check
+
+
+def _verify_and_report(args, solution, task, target) -> int:
+    import dataclasses
+
+    from sim.fallback import check_ops, confirmed_example, verified_to_dict, verify_solution
+
+    ops = check_ops(args.ops.split(","))
+    task = dataclasses.replace(task, target=target)
+    physics, actions, check = _sim_params(args, task)
+    verified = verify_solution(
+        solution, task, ops=ops, verify_all=args.verify_all, physics=physics, actions=actions, check=check,
+        render_dir=args.render, progress=Progress("verify", args.json or args.quiet),
+    )
+    if args.json:
+        _emit_json(verified_to_dict(verified))
+    else:
+        _print_solution(solution)
+        _print_trials(verified)
+    if args.save:
+        example = confirmed_example(verified)
+        if example is None:
+            print("nothing to save: no operation succeeded", file=sys.stderr)
+        else:
+            print(_save_example(args.kb, example), file=sys.stderr)
+    return EXIT_OK if verified.any_success else EXIT_FAILED
+
+
+def _save_example(kb_path, example) -> str:
+    """Save ``example`` into ``kb_path`` (or the shipped knowledge) and say where."""
+    if kb_path is None:
+        from knowledge.default import add_to_default
+
+        return f"saved to the default knowledge base ({add_to_default(example)})"
+    with _open_kb(kb_path, create=True) as kb:
+        new_id = kb.add(example)
+    return f"saved as example {new_id} in {kb_path}"
+
+
+def _print_solution(solution) -> None:
+    from analogy.teach import blocked_summary
+
+    scene = solution.scene
+    print(f"{scene.name}: target {solution.target} ({scene.unit}, {scene.up}-up), blocked: {blocked_summary(solution.levels)}")
     if not solution.candidates:
         print("the knowledge base is empty: teach an example first (analogy teach SCENE)")
-        return EXIT_OK
+        return
     print(f"{'rank':>4}  {'source':<28} {'rotation':<8} {'score':>7}  {'op':<8} {'point':<30} {'surface point':<30} vector")
     for c in solution.candidates:
         source = f"{c.example.scene}:{c.example.target or '?'} #{c.example.id}"
-        first = True
-        for op, s in c.suggestions.items():
-            head = f"{c.rank:>4}  {source:<28} {c.rotation:<8} {c.score:7.4f}" if first else " " * 51
-            first = False
+        for i, (op, s) in enumerate(c.suggestions.items()):
+            head = f"{c.rank:>4}  {source:<28} {c.rotation:<8} {c.score:7.4f}" if i == 0 else " " * 51
             if s is None:
                 print(f"{head}  {op:<8} none")
             else:
                 print(f"{head}  {op:<8} {_fmt(s.point):<30} {_fmt(s.surface_point):<30} {_fmt(s.vector)}")
-    return EXIT_OK
+
+
+def _print_trials(verified) -> None:
+    print()
+    print(f"physics trials ({len(verified.trials)}):")
+    for t in verified.trials:
+        mark = "ok  " if t.result.success else "FAIL"
+        print(f"  {mark} rank {t.candidate.rank:<2} {t.op:<8} {t.candidate.example.scene} {t.candidate.rotation:<6} {t.result.reason}")
+    print("result:")
+    for op in verified.ops:
+        trial = verified.first_success[op]
+        if trial is None:
+            print(f"  {op:<8} no candidate succeeded")
+        else:
+            s = trial.candidate.suggestions[op]
+            print(f"  {op:<8} rank {trial.candidate.rank}: point {_fmt(s.surface_point)} vector {_fmt(s.vector)}")
 
 
 def cmd_inspect(args) -> int:
@@ -361,6 +430,16 @@ def _scene_options(p, contact=True):
                        help="contact tolerance in scene units (default: 3 mm in the scene's unit)")
 
 
+def _action_options(group) -> None:
+    """Overrides of the task file's [actions] / [check] values (defaults: sim.params)."""
+    group.add_argument("--stroke", type=float, metavar="MM", help="stroke length in mm (default: half the target's extent, 20-150)")
+    group.add_argument("--speed", type=float, metavar="MM_S", help="effector speed in mm/s (default 250)")
+    group.add_argument("--force", type=float, metavar="N", help="effector force limit in newtons (default 50)")
+    group.add_argument("--hold", type=float, metavar="S", help="seconds the effector holds before the goal check (default 0.25)")
+    group.add_argument("--clearance", type=float, metavar="MM", help="free space a face needs along its normal (default 10)")
+    group.add_argument("--fraction", type=float, metavar="F", help="share of a face that must be clear (default 0.5)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="analogy",
@@ -382,7 +461,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--scorer", default="legacy", metavar="NAME|FILE",
                    help="scoring weights: 'legacy' (Listing A.1) or a TOML file of weights")
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
-    p.add_argument("--verify", action="store_true", help="check suggestions in physics (reserved: arrives with sim/)")
+    v = p.add_argument_group("physics verification (pybullet, headless)")
+    v.add_argument("--verify", action="store_true",
+                   help="simulate each operation's candidates in rank order until one exposes the goal faces; "
+                        "exit 1 when no operation succeeds")
+    v.add_argument("--ops", default="push,pull,spatula", metavar="LIST", help="operations to verify (default all three)")
+    v.add_argument("--verify-all", action="store_true", help="simulate every candidate, not only until a success")
+    v.add_argument("--render", metavar="DIR", help="write before/after PNGs of every trial into DIR")
+    v.add_argument("--save", action="store_true",
+                   help="store each operation's first success as a new example confirmed by simulation")
+    _action_options(v)
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_solve)
 
     p = sub.add_parser("inspect", help="list a scene's objects with sizes and blocked sides",
