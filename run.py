@@ -275,8 +275,11 @@ def cmd_teach(args) -> int:
         ask, strict = _replay(args.answers), True
     else:
         ask, strict = _ask_terminal, False
+    check = _physics_check(args, scene, task) if args.verify else None
     try:
-        example = teach_dialogue(scene, contacts, ask, _say, target=args.target or task.target, strict=strict)
+        example = teach_dialogue(
+            scene, contacts, ask, _say, target=args.target or task.target, strict=strict, check=check
+        )
     except EOFError:
         print("error: the answers ended before the dialogue did; nothing saved", file=sys.stderr)
         return EXIT_USAGE
@@ -293,6 +296,36 @@ def cmd_teach(args) -> int:
         new_id = kb.add(example)
     print(f"saved as example {new_id} in {args.kb}")
     return EXIT_OK
+
+
+def _physics_check(args, scene, task):
+    """For teach --verify: a check(example) that simulates each taught operation on its scene."""
+    import dataclasses
+
+    from analogy.transfer import closest_surface_points
+    from sim.verify import require_goal
+
+    require_goal(task if args.target is None else dataclasses.replace(task, target=args.target))
+
+    def check(example) -> list[str]:
+        from sim import Verifier
+
+        goal = dataclasses.replace(task, target=example.target)
+        physics, actions, check_params = _sim_params(args, goal)
+        obj = scene.object(example.target)
+        warnings = []
+        with Verifier(scene, goal, physics=physics, actions=actions, check=check_params) as verifier:
+            for op, taught in example.operations.items():
+                if taught is None:
+                    continue
+                point = closest_surface_points(taught.point[None], obj.vertices, obj.faces)[0]
+                result = verifier.trial(op, point, taught.vector)
+                _say(f"physics: {op} {'succeeds' if result.success else 'fails'}: {result.reason}")
+                if not result.success:
+                    warnings.append(f"the taught {op} fails in simulation ({result.reason}); save anyway?")
+        return warnings
+
+    return check
 
 
 def _replay(path):
@@ -488,6 +521,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--target", metavar="NAME", help="target object (default: the task file's; else asked)")
     p.add_argument("--kb", metavar="FILE", help="knowledge base to save into (created if missing)")
     p.add_argument("--answers", metavar="FILE", help="replay answers from a file, one per line (for scripts)")
+    v = p.add_argument_group("physics check (pybullet, headless)")
+    v.add_argument("--verify", action="store_true",
+                   help="simulate what was taught on its own scene (the task file's goal) and warn before saving if it fails")
+    _action_options(v)
     p.set_defaults(func=cmd_teach)
 
     p = sub.add_parser("kb", help="list, show, remove, import and export knowledge",

@@ -87,8 +87,13 @@ def teach_dialogue(
     say: Callable[[str], None],
     target: str | None = None,
     strict: bool = False,
+    check: Callable[[Example], list[str]] | None = None,
 ) -> Example | None:
-    """Run the dialogue; returns the Example to save, or None if declined."""
+    """Run the dialogue; returns the Example to save, or None if declined.
+
+    ``check(example)``, if given, runs before the save question and returns
+    warnings to show (``teach --verify`` simulates the example on its scene).
+    """
     say(object_table(scene, contacts))
     if target is None:
         target = ask_until_valid(ask, say, "Target object (number or name): ", lambda a: pick_object(a, scene), strict)
@@ -127,6 +132,8 @@ def teach_dialogue(
         origin="taught",
     )
     say(example_summary(example))
+    for warning in check(example) if check is not None else ():
+        say(f"warning: {warning}")
     save = ask_until_valid(ask, say, "Save this example? [y/n]: ", _yes_no, strict)
     return example if save else None
 

@@ -1,0 +1,139 @@
+"""solve --verify and teach --verify end to end on shipped scenes (real pybullet)."""
+
+from __future__ import annotations
+
+import json
+import shutil
+
+import pytest
+
+from tests.conftest import ROOT, SCENES
+from tests.test_cli import cli
+
+EXAMPLES = ROOT / "knowledge" / "examples"
+
+
+@pytest.fixture
+def kb(tmp_path, capsys):
+    """Knowledge of books-shelf and cans-shelf only, in a temp file."""
+    path = tmp_path / "k.db"
+    for name in ("books-shelf-Object.3.toml", "cans-shelf-Object.3.toml"):
+        assert cli(capsys, "kb", "import", EXAMPLES / name, "--kb", path)[0] == 0
+    return path
+
+
+def copy_scene(name, folder, task_text=None):
+    """Copy a shipped scene (obj, mtl, toml) into ``folder``; optionally replace its task file."""
+    for suffix in (".obj", ".mtl", ".toml"):
+        shutil.copy(SCENES / f"{name}{suffix}", folder / f"{name}{suffix}")
+    if task_text is not None:
+        (folder / f"{name}.toml").write_text(task_text)
+    return folder / f"{name}.obj"
+
+
+def test_solve_verify_json_reports_trials_and_results(capsys, kb):
+    code, out, err = cli(capsys, "solve", SCENES / "bread.obj", "--kb", kb, "--verify", "--json")
+    assert code == 0, err
+    data = json.loads(out)
+    assert set(data["result"]) == {"push", "pull", "spatula"}
+    pull = data["result"]["pull"]
+    assert pull is not None and pull["rank"] >= 1 and len(pull["point"]) == 3 and len(pull["vector"]) == 3
+    verified = [c for c in data["candidates"] if "verification" in c]
+    assert verified
+    trial = next(iter(verified[0]["verification"].values()))
+    assert set(trial) >= {"success", "reason", "exposed", "moved", "final_poses", "released"}
+    assert set(trial["final_poses"]) == {f"Object.{i}" for i in range(1, 9)}
+    pose = trial["final_poses"]["Object.3"]
+    assert len(pose["position"]) == 3 and len(pose["quaternion"]) == 4
+    # Fallback stops at the first success per operation: no trials after it.
+    pulls = [t for t in data["trials"] if t["op"] == "pull"]
+    assert pulls[-1]["rank"] == pull["rank"] and pulls[-1]["success"]
+    assert not any(t["success"] for t in pulls[:-1])
+
+
+def test_solve_verify_is_byte_for_byte_deterministic(capsys, kb):
+    argv = ("solve", SCENES / "cans-shelf.obj", "--kb", kb, "--verify", "--json", "--ops", "push,pull")
+    first = cli(capsys, *argv)[1]
+    second = cli(capsys, *argv)[1]
+    assert first == second and json.loads(first)["result"]["pull"] is not None
+
+
+def test_verify_all_simulates_every_candidate(capsys, kb):
+    code, out, _ = cli(capsys, "solve", SCENES / "bread.obj", "--kb", kb, "--verify", "--verify-all", "--ops", "pull", "--json")
+    data = json.loads(out)
+    assert len([t for t in data["trials"] if t["op"] == "pull"]) == len(data["candidates"])
+
+
+def test_exit_1_when_no_operation_succeeds(capsys, tmp_path):
+    db = tmp_path / "k.db"
+    assert cli(capsys, "kb", "import", EXAMPLES / "books-shelf-Object.3.toml", "--kb", db)[0] == 0
+    # books-shelf has no spatula and no push: nothing to try, so nothing succeeds.
+    code, out, _ = cli(capsys, "solve", SCENES / "bread.obj", "--kb", db, "--verify", "--ops", "spatula,push")
+    assert code == 1
+    assert "no candidate succeeded" in out
+
+
+def test_render_writes_before_and_after_pngs(capsys, kb, tmp_path):
+    folder = tmp_path / "renders"
+    code, _, err = cli(capsys, "solve", SCENES / "cans-shelf.obj", "--kb", kb, "--verify", "--ops", "pull", "--render", folder, "--quiet")
+    assert code == 0, err
+    images = sorted(folder.glob("*.png"))
+    assert len(images) >= 2 and any("before" in p.name for p in images) and any("after" in p.name for p in images)
+    assert all(p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for p in images)
+
+
+def test_save_stores_the_first_successes_as_a_simulated_example(capsys, kb):
+    code, _, err = cli(capsys, "solve", SCENES / "bread.obj", "--kb", kb, "--verify", "--save", "--quiet")
+    assert code == 0 and "saved as example" in err
+    listed = json.loads(cli(capsys, "kb", "list", "--kb", kb, "--json")[1])
+    saved = listed[-1]
+    assert saved["scene"] == "bread" and saved["origin"] == "simulated" and "pull" in saved["operations"]
+    shown = cli(capsys, "kb", "show", str(saved["id"]), "--kb", kb)[1]
+    assert "confirmed by simulation" in shown
+
+
+def test_verify_flags_need_verify(capsys, kb):
+    code, _, err = cli(capsys, "solve", SCENES / "bread.obj", "--kb", kb, "--save")
+    assert code == 2 and "--save needs --verify" in err
+
+
+def test_task_without_goal_is_exit_2(capsys, kb, tmp_path):
+    text = (SCENES / "bread.toml").read_text().replace('expose = ["right", "left"]', "expose = []")
+    assert "expose = []" in text
+    scene = copy_scene("bread", tmp_path, text)
+    code, _, err = cli(capsys, "solve", scene, "--kb", kb, "--verify")
+    assert code == 2 and "no goal" in err
+
+
+def test_static_target_is_exit_2(capsys, kb):
+    code, _, err = cli(capsys, "solve", SCENES / "bread.obj", "--kb", kb, "--verify", "--target", "Object.1")
+    assert code == 2 and "static" in err
+
+
+def test_expose_naming_no_face_is_exit_2(capsys, kb, tmp_path):
+    text = (SCENES / "bread.toml").read_text().replace('expose = ["right", "left"]', 'expose = ["sideways"]')
+    scene = copy_scene("bread", tmp_path, text)
+    code, _, err = cli(capsys, "solve", scene, "--kb", kb, "--verify")
+    assert code == 2 and "'sideways'" in err and "faces are" in err
+
+
+def test_unknown_op_is_exit_2(capsys, kb):
+    code, _, err = cli(capsys, "solve", SCENES / "bread.obj", "--kb", kb, "--verify", "--ops", "poke")
+    assert code == 2 and "poke" in err
+
+
+def test_teach_verify_warns_when_the_taught_action_fails(capsys, tmp_path):
+    answers = tmp_path / "a.answers"
+    answers.write_text("none\ntop 0.5 0.928\n0, -1, 2\nnone\ny\n")  # the original's bread pull: 0.45 < 0.50
+    code, out, _ = cli(capsys, "teach", SCENES / "bread.toml", "--answers", answers, "--kb", tmp_path / "t.db", "--verify")
+    assert code == 0
+    assert "warning: the taught pull fails in simulation" in out
+
+
+def test_teach_verify_needs_a_goal(capsys, tmp_path):
+    text = (SCENES / "bread.toml").read_text().replace('expose = ["right", "left"]', "expose = []")
+    scene = copy_scene("bread", tmp_path, text)
+    answers = tmp_path / "a.answers"
+    answers.write_text("none\nnone\nnone\ny\n")
+    code, _, err = cli(capsys, "teach", scene, "--answers", answers, "--kb", tmp_path / "t.db", "--verify")
+    assert code == 2 and "no goal" in err
