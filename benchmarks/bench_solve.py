@@ -1,4 +1,4 @@
-"""Wall time of a whole ``analogy solve`` on a shipped scene, process start included.
+"""Wall time of a whole ``analogy solve`` (and ``solve --verify``), process start included.
 
 Baseline measured in the same run: starting Python and importing numpy (the
 floor any numpy tool pays). Prints the median of several runs and the ratio.
@@ -18,14 +18,19 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def wall(cmd: list[str], runs: int) -> float:
+VERIFY_SCENES = ("scenes/books-shelf-2.obj", "scenes/bread.obj", "scenes/cans-shelf-2.obj")
+
+
+def wall(cmd: list[str], runs: int, ok=(0,)) -> float:
     """Median wall seconds of ``cmd`` over ``runs`` runs (after one warm-up)."""
-    subprocess.run(cmd, cwd=ROOT, check=True, capture_output=True)
     times = []
-    for _ in range(runs):
+    for i in range(runs + 1):
         start = time.perf_counter()
-        subprocess.run(cmd, cwd=ROOT, check=True, capture_output=True)
-        times.append(time.perf_counter() - start)
+        code = subprocess.run(cmd, cwd=ROOT, capture_output=True).returncode
+        if code not in ok:
+            raise SystemExit(f"{' '.join(cmd)} exited {code}")
+        if i:
+            times.append(time.perf_counter() - start)
     return statistics.median(times)
 
 
@@ -38,6 +43,10 @@ def main() -> None:
     solve = wall([sys.executable, "run.py", "solve", args.scene, "--json"], args.runs)
     print(f"python + import numpy      {baseline * 1000:8.1f} ms")
     print(f"analogy solve {args.scene}  {solve * 1000:8.1f} ms   ratio to baseline {solve / baseline:5.2f}x")
+    for scene in VERIFY_SCENES:
+        # exit code 1 (nothing succeeded) is a result, not a failure of the benchmark
+        t = wall([sys.executable, "run.py", "solve", scene, "--verify", "--json", "--quiet"], max(3, args.runs // 2), ok=(0, 1))
+        print(f"analogy solve {scene} --verify  {t * 1000:8.1f} ms   ratio to baseline {t / baseline:5.2f}x")
 
 
 if __name__ == "__main__":
