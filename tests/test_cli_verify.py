@@ -137,3 +137,18 @@ def test_teach_verify_needs_a_goal(capsys, tmp_path):
     answers.write_text("none\nnone\nnone\ny\n")
     code, _, err = cli(capsys, "teach", scene, "--answers", answers, "--kb", tmp_path / "t.db", "--verify")
     assert code == 2 and "no goal" in err
+
+
+SHIPPED = sorted(p.stem for p in SCENES.glob("*.toml"))
+
+
+@pytest.mark.parametrize("name", SHIPPED)
+def test_solve_verify_on_every_shipped_scene_with_the_shipped_knowledge(capsys, name):
+    code, out, err = cli(capsys, "solve", SCENES / f"{name}.obj", "--verify", "--json", "--quiet")
+    assert code == 0, err
+    data = json.loads(out)
+    successes = {op: r for op, r in data["result"].items() if r is not None}
+    assert successes, data["trials"]
+    # Each reported success is a trial that succeeded, with that rank.
+    for op, r in successes.items():
+        assert any(t["op"] == op and t["rank"] == r["rank"] and t["success"] for t in data["trials"])
