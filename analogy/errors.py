@@ -12,26 +12,23 @@ class AnalogyError(Exception):
     """Base class: a problem with the user's input, reported without traceback."""
 
 
-class SceneFileError(AnalogyError):
+class FileError(AnalogyError):
+    """An input file is wrong; the message names the file and, where known, the line."""
+
+    def __init__(self, path, message: str, line: int | None = None):
+        self.path = str(path)
+        self.line = line
+        self.reason = message
+        where = f"{self.path}:{line}" if line is not None else self.path
+        super().__init__(f"{where}: {message}")
+
+
+class SceneFileError(FileError):
     """A scene file (OBJ, MTL, STL, ...) is missing, malformed or unusable."""
 
-    def __init__(self, path, message: str, line: int | None = None):
-        self.path = str(path)
-        self.line = line
-        self.reason = message
-        where = f"{self.path}:{line}" if line is not None else self.path
-        super().__init__(f"{where}: {message}")
 
-
-class TaskFileError(AnalogyError):
+class TaskFileError(FileError):
     """A task file (TOML beside a scene) does not parse or does not fit the scene."""
-
-    def __init__(self, path, message: str, line: int | None = None):
-        self.path = str(path)
-        self.line = line
-        self.reason = message
-        where = f"{self.path}:{line}" if line is not None else self.path
-        super().__init__(f"{where}: {message}")
 
 
 class UnknownObjectError(AnalogyError):

@@ -87,6 +87,28 @@ class Example:
         return {face: int(level) for face, level in zip(FACES, self.levels)}
 
 
+def example_of(scene, target: str, levels, fractions, contact_method: str, operations: dict,
+               origin: str = "taught", origin_detail: str = "") -> Example:
+    """An Example of object ``target`` of a loaded ``scene`` (its box, file, hash, unit, up)."""
+    box = scene.object(target).box
+    return Example(
+        scene=scene.name,
+        target=target,
+        center=box.center,
+        half_size=box.half_size,
+        levels=levels,
+        fractions=fractions,
+        operations=operations,
+        unit=scene.unit,
+        up=scene.up,
+        scene_path=str(scene.path),
+        scene_sha256=scene.sha256,
+        contact_method=contact_method,
+        origin=origin,
+        origin_detail=origin_detail,
+    )
+
+
 def example_arrays(examples) -> tuple[np.ndarray, np.ndarray]:
     """Stack examples for the scorer: levels (N, 6) int64 and canonical half sizes (N, 3) float64."""
     if not examples:

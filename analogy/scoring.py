@@ -286,6 +286,17 @@ def _ratio_penalty(ht: np.ndarray, hs: np.ndarray, weights: Weights) -> np.ndarr
     return terms[0] + terms[1] + terms[2]  # added in legacy order
 
 
+def _check_inputs(target_levels, target_half, example_levels, example_half):
+    """(single target?, t (T, 6), ht (T, 3), e (N, 6), hs (N, 3)) checked and converted."""
+    t = _check_levels(target_levels, "target_levels", rows=False)
+    single = t.ndim == 1
+    t = np.atleast_2d(t)
+    ht = np.atleast_2d(_check_half(target_half, "target_half", (t.shape[0],) if not single else ()))
+    e = _check_levels(example_levels, "example_levels", rows=True)
+    hs = _check_half(example_half, "example_half", (e.shape[0],))
+    return single, t, ht, e, hs
+
+
 def score_matrix(target_levels, target_half, example_levels, example_half, weights: Weights = LEGACY) -> np.ndarray:
     """Scores of every rotation of the target(s) against every example.
 
@@ -302,12 +313,7 @@ def score_matrix(target_levels, target_half, example_levels, example_half, weigh
         to :func:`score_loop`. The array is a transposed view of a
         rotation-major buffer (``np.ascontiguousarray`` it if that matters).
     """
-    t = _check_levels(target_levels, "target_levels", rows=False)
-    single = t.ndim == 1
-    t = np.atleast_2d(t)
-    ht = np.atleast_2d(_check_half(target_half, "target_half", (t.shape[0],) if not single else ()))
-    e = _check_levels(example_levels, "example_levels", rows=True)
-    hs = _check_half(example_half, "example_half", (e.shape[0],))
+    single, t, ht, e, hs = _check_inputs(target_levels, target_half, example_levels, example_half)
     if not isinstance(weights, Weights):
         raise UsageError(f"weights must be a Weights, got {type(weights).__name__}")
     scores = _face_part(t, e, weights)  # (T, 24, N)
@@ -352,12 +358,7 @@ def score_loop(target_levels, target_half, example_levels, example_half, weights
     A direct transcription of the original (Listing A.1); the reference for
     tests and the benchmark baseline. Shapes as in :func:`score_matrix`.
     """
-    t = _check_levels(target_levels, "target_levels", rows=False)
-    single = t.ndim == 1
-    t = np.atleast_2d(t)
-    ht = np.atleast_2d(_check_half(target_half, "target_half", (t.shape[0],) if not single else ()))
-    e = _check_levels(example_levels, "example_levels", rows=True)
-    hs = _check_half(example_half, "example_half", (e.shape[0],))
+    single, t, ht, e, hs = _check_inputs(target_levels, target_half, example_levels, example_half)
     maps, matrices = FACE_MAPS.tolist(), ROTATIONS.tolist()
     out = [
         [_score_one_loop(ti, hti, ei, hsi, weights, maps, matrices) for ei, hsi in zip(e.tolist(), hs.tolist())]

@@ -17,7 +17,7 @@ import numpy as np
 from .answers import is_none, parse_point, parse_vector
 from .contact import Contacts
 from .errors import AnalogyError, UsageError
-from .examples import OPERATIONS, Example, Operation
+from .examples import OPERATIONS, Example, Operation, example_of
 from .frames import FACES, unit_scale
 from .scene import Scene
 
@@ -116,20 +116,8 @@ def teach_dialogue(
             continue
         vector = ask_until_valid(ask, say, f"{op} vector (x, y, z | axis like -z | face name): ", lambda a: parse_vector(a, scene.up), strict)
         operations[op] = Operation(point=point, vector=vector)
-    example = Example(
-        scene=scene.name,
-        target=target,
-        center=box.center,
-        half_size=box.half_size,
-        levels=contacts.levels[index],
-        fractions=contacts.fractions[index],
-        operations=operations,
-        unit=scene.unit,
-        up=scene.up,
-        scene_path=str(scene.path),
-        scene_sha256=scene.sha256,
-        contact_method=contacts.method,
-        origin="taught",
+    example = example_of(
+        scene, target, contacts.levels[index], contacts.fractions[index], contacts.method, operations, origin="taught"
     )
     say(example_summary(example))
     for warning in check(example) if check is not None else ():

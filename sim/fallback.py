@@ -12,7 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from analogy.examples import OPERATIONS, Example, Operation
+from analogy.examples import OPERATIONS, Example, Operation, example_of
 from analogy.solve import Candidate, Solution, solution_to_dict
 
 from .params import ActionParams, CheckParams, PhysicsParams
@@ -159,19 +159,7 @@ def confirmed_example(verified: VerifiedSolution) -> Example | None:
         f"rotation {t.candidate.rotation})"
         for op, t in successes.items()
     )
-    return Example(
-        scene=scene.name,
-        target=solution.target,
-        center=solution.box.center,
-        half_size=solution.box.half_size,
-        levels=solution.levels,
-        fractions=solution.fractions,
-        operations=operations,
-        unit=scene.unit,
-        up=scene.up,
-        scene_path=str(scene.path),
-        scene_sha256=scene.sha256,
-        contact_method=solution.contact_method,
-        origin="simulated",
-        origin_detail=f"confirmed by simulation: {detail}",
+    return example_of(
+        scene, solution.target, solution.levels, solution.fractions, solution.contact_method, operations,
+        origin="simulated", origin_detail=f"confirmed by simulation: {detail}",
     )
