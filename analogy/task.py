@@ -19,6 +19,7 @@ for the modules that read them.
 
 from __future__ import annotations
 
+import logging
 import re
 import tomllib
 from dataclasses import dataclass, field
@@ -27,7 +28,10 @@ from pathlib import Path
 from .errors import TaskFileError
 from .frames import FACES, UNITS, UP_AXES
 
+log = logging.getLogger(__name__)
+
 EXPOSE_MODES = ("all", "any")
+_KNOWN = {"scene": {"file", "unit", "up", "static"}, "task": {"target", "expose", "expose_mode", "still"}}
 
 
 @dataclass(frozen=True)
@@ -102,6 +106,9 @@ def load_task(path) -> Task:
     task = data.get("task", {})
     if not isinstance(scene, dict) or not isinstance(task, dict):
         raise TaskFileError(path, "[scene] and [task] must be tables")
+    for table, values in (("scene", scene), ("task", task)):
+        for key in sorted(set(values) - _KNOWN[table]):
+            log.warning("%s: [%s] %s is not a key of the task schema (a typo?); it is ignored", path, table, key)
     file_name = scene.get("file", path.with_suffix(".obj").name)
     if not isinstance(file_name, str) or not file_name:
         raise TaskFileError(path, f"[scene] file must be a file name, got {file_name!r}")

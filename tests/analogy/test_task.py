@@ -240,3 +240,12 @@ def test_check_task_accepts_any_iterable_of_names(tmp_path):
     task = _task(tmp_path, FULL)
     assert check_task(task, iter(NAMES)) is task
     assert check_task(task, tuple(NAMES)) is task
+
+
+def test_unknown_schema_keys_are_kept_quiet_but_logged(tmp_path, caplog):
+    path = tmp_path / "typo.toml"
+    path.write_text('[scene]\nunit = "mm"\n[task]\ntargte = "Object.3"\n')
+    with caplog.at_level("WARNING"):
+        task = load_task(path)
+    assert task.target is None
+    assert "[task] targte is not a key" in caplog.text
