@@ -440,6 +440,27 @@ def cmd_generate(args) -> int:
     return EXIT_OK
 
 
+def cmd_eval(args) -> int:
+    from sim.evaluate import check_plotting, evaluate, write_reports
+
+    if args.plot:
+        check_plotting(verify=args.verify)  # fail now, not after a long evaluation
+    mode = "leave-one-out" if args.leave_one_out else "single" if args.single else "kb"
+    evaluation = evaluate(
+        args.suite, kb_path=args.kb, mode=mode, single=args.single, verify=args.verify, ops=args.ops,
+        workers=args.workers, executor=args.executor, scheduler=args.scheduler, progress=Progress("eval", args.quiet),
+        top_scenes=args.top_scenes, top_rotations=args.top_rotations, contact=args.contact, tolerance=args.tolerance,
+        scorer=args.scorer,
+    )
+    sys.stdout.write(evaluation.table())
+    write_reports(evaluation, args.json, args.csv, args.markdown, args.plot, timings=not args.no_timings)
+    if evaluation.partial:
+        print(f"\ninterrupted: {len(evaluation.scenes)} of {evaluation.total} scenes evaluated; "
+              "the files written hold those, marked partial", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    return EXIT_OK
+
+
 def cmd_build(args) -> int:
     from analogy.builder import build_scene
 
@@ -557,6 +578,35 @@ def build_parser() -> argparse.ArgumentParser:
             q.add_argument("file", help="a TOML file written by kb export")
         elif name == "export":
             q.add_argument("file", nargs="?", help="output file (default: standard output)")
+
+    p = sub.add_parser("eval", help="evaluate a suite of scenes: how often the suggestions work",
+                       description="Solve every scene of a suite (scene files, task files, folders of them) and, with "
+                                   "--verify, simulate each operation's candidates with fallback; print per scene the "
+                                   "outcome and success rates with 95%% Wilson score intervals.")
+    p.add_argument("suite", nargs="+", metavar="SUITE", help="scene files, task files or folders of task files")
+    k = p.add_mutually_exclusive_group()
+    k.add_argument("--leave-one-out", action="store_true",
+                   help="solve each scene with the examples of the suite's other scenes (never its own or a copy's)")
+    k.add_argument("--single", metavar="SCENE", help="solve every scene with the examples of this one scene only")
+    p.add_argument("--kb", metavar="FILE", help="knowledge base the examples come from (default: the shipped one)")
+    p.add_argument("--verify", action="store_true", help="simulate the suggestions in pybullet, with fallback")
+    p.add_argument("--ops", default="push,pull,spatula", metavar="LIST", help="operations (default all three)")
+    p.add_argument("--workers", type=int, default=1, metavar="N", help="worker processes (default 1)")
+    p.add_argument("--executor", choices=("local", "dask"), default="local",
+                   help="local processes (default) or a Dask cluster (needs the dask extra)")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="Dask scheduler address, for --executor dask")
+    p.add_argument("--top-scenes", type=int, default=3, metavar="N", help="source examples to keep (default 3)")
+    p.add_argument("--top-rotations", type=int, default=3, metavar="N", help="rotations per example (default 3)")
+    p.add_argument("--contact", choices=("exact", "legacy"), default="exact", help="contact analysis (default exact)")
+    p.add_argument("--tolerance", type=float, metavar="T", help="contact tolerance in scene units")
+    p.add_argument("--scorer", default="legacy", metavar="NAME|FILE", help="scoring weights (default legacy)")
+    p.add_argument("--json", metavar="FILE", help="write the results as JSON")
+    p.add_argument("--csv", metavar="FILE", help="write one CSV row per scene and operation")
+    p.add_argument("--markdown", metavar="FILE", help="write a Markdown report")
+    p.add_argument("--plot", metavar="FILE.png", help="write a PNG of the success rates (needs --verify and the plot extra)")
+    p.add_argument("--no-timings", action="store_true", help="leave wall times out of the files (identical reruns)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_eval)
 
     from analogy.generate import FAMILIES
 
