@@ -115,7 +115,7 @@ def plan(world: World, op: str, point: np.ndarray, vector: np.ndarray, params: A
     if inside:
         return inside
     extent_mm = geometry.support_extent(target.half_size, direction) * mm
-    stroke_mm = params.stroke_for(extent_mm)
+    stroke_mm = params.stroke_for(extent_mm, op)
     if op == "push":
         return _plan_push(world, point, direction, stroke_mm, params)
     if op == "pull":

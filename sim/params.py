@@ -167,6 +167,12 @@ class ActionParams:
     stroke_mm          how far the effector travels past the point; None = automatic:
                        stroke_fraction x the target's extent along the vector, clamped
                        to stroke_min_mm .. stroke_max_mm.
+    stroke_fraction    push and spatula: 0.5, so a push does not shove the target off
+                       what carries it.
+    pull_stroke_fraction  pull: 0.75. A pull lifts or slides the target clear of its
+                       neighbours, and a face needs CheckParams.fraction (0.5) of its
+                       area clear: a stroke of half the extent only just reaches
+                       that, three quarters leaves a margin.
     speed_mm_s         effector speed along the stroke (and the spatula's lift).
     force_n            force limit of the drive (and of the pull attachment): the
                        effector stops where the scene resists more than this.
@@ -203,6 +209,7 @@ class ActionParams:
 
     stroke_mm: float | None = None
     stroke_fraction: float = 0.5
+    pull_stroke_fraction: float = 0.75
     stroke_min_mm: float = 20.0
     stroke_max_mm: float = 150.0
     speed_mm_s: float = 250.0
@@ -228,7 +235,7 @@ class ActionParams:
     def validate(self) -> str | None:
         """A message saying what is wrong, or None."""
         positive = (
-            "stroke_fraction", "stroke_min_mm", "stroke_max_mm", "speed_mm_s", "force_n", "fingertip_radius_mm",
+            "stroke_fraction", "pull_stroke_fraction", "stroke_min_mm", "stroke_max_mm", "speed_mm_s", "force_n", "fingertip_radius_mm",
             "blade_thickness_mm", "blade_edge_mm", "bevel_mm", "effector_mass_kg", "overlap_mm",
         )  # fmt: skip
         for name in positive:
@@ -251,11 +258,12 @@ class ActionParams:
             return f"blade_edge_mm ({self.blade_edge_mm}) is thicker than blade_thickness_mm ({self.blade_thickness_mm})"
         return None
 
-    def stroke_for(self, extent_mm: float) -> float:
-        """Stroke in mm for a target ``extent_mm`` wide along the vector."""
+    def stroke_for(self, extent_mm: float, op: str = "push") -> float:
+        """Stroke in mm of operation ``op`` for a target ``extent_mm`` wide along the vector."""
         if self.stroke_mm is not None:
             return float(self.stroke_mm)
-        return float(min(max(self.stroke_fraction * extent_mm, self.stroke_min_mm), self.stroke_max_mm))
+        fraction = self.pull_stroke_fraction if op == "pull" else self.stroke_fraction
+        return float(min(max(fraction * extent_mm, self.stroke_min_mm), self.stroke_max_mm))
 
     @classmethod
     def from_task(cls, task, **overrides) -> "ActionParams":

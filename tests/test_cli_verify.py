@@ -124,7 +124,7 @@ def test_unknown_op_is_exit_2(capsys, kb):
 
 def test_teach_verify_warns_when_the_taught_action_fails(capsys, tmp_path):
     answers = tmp_path / "a.answers"
-    answers.write_text("none\ntop 0.5 0.928\n0, -1, 2\nnone\ny\n")  # the original's bread pull: 0.45 < 0.50
+    answers.write_text("none\nfront\n0, -1, 0\nnone\ny\n")  # pulls the slice down into the bin's floor
     code, out, _ = cli(capsys, "teach", SCENES / "bread.toml", "--answers", answers, "--kb", tmp_path / "t.db", "--verify")
     assert code == 0
     assert "warning: the taught pull fails in simulation" in out

@@ -23,8 +23,8 @@ def test_pulling_a_box_away_from_its_wall_exposes_the_wall_side(wall_verifier):
     assert result.success, result.reason
     assert result.exposed["left"] == 1.0
     assert result.reason.startswith("goal reached: left exposed 1.00 >= 0.50")
-    assert result.moved["Box"][0] == pytest.approx(50.0, abs=2.0)  # stroke = 0.5 x 100 mm
-    assert result.stroke_mm == 50.0
+    assert result.moved["Box"][0] == pytest.approx(75.0, abs=2.0)  # pull stroke = 0.75 x 100 mm
+    assert result.stroke_mm == 75.0
 
 
 def test_pushing_a_box_into_its_wall_exposes_nothing(wall_verifier):

@@ -94,6 +94,8 @@ def test_overrides_replace_fields_ignore_none_and_reject_bad_values():
 def test_stroke_is_a_fraction_of_the_extent_clamped():
     params = ActionParams()
     assert params.stroke_for(150.0) == 75.0
+    assert params.stroke_for(150.0, "spatula") == 75.0
+    assert params.stroke_for(150.0, "pull") == 112.5
     assert params.stroke_for(10.0) == params.stroke_min_mm
     assert params.stroke_for(1000.0) == params.stroke_max_mm
     assert params.with_overrides(stroke_mm=33).stroke_for(1000.0) == 33.0

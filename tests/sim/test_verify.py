@@ -50,7 +50,8 @@ def test_final_pose_moves_the_file_vertices_onto_the_body(wall_box):
     """position/quaternion take the object's vertices as written to where the body is."""
     scene, task = wall_box
     with Verifier(scene, task) as verifier:
-        result = verifier.trial("pull", [50, 100, 0], [1, 1, 0])  # tilts the box
+        half_stroke = verifier.actions.with_overrides(pull_stroke_fraction=0.5)
+        result = verifier.trial("pull", [50, 100, 0], [1, 1, 0], actions=half_stroke)  # tilts the box
         world = verifier.world
         position, quaternion = result.released.final_poses["Box"]  # the world holds the released state now
         rotation = geometry.matrix_from_quaternion(quaternion)
@@ -118,8 +119,8 @@ def test_released_is_reported_but_does_not_decide():
     scene, task = make([floor(), box("Box", [0, 0, 0], [100, 60, 100])], static=("Floor",), target="Box", expose=("bottom",))
     with Verifier(scene, task) as verifier:
         result = verifier.trial("pull", [50, 60, 50], [0, 1, 0])  # lift it by its top
-    assert result.success  # while held, it hangs 30 mm above the floor
-    assert result.moved["Box"][0] == pytest.approx(30.0, abs=1.0)  # stroke: 0.5 x 60 mm
+    assert result.success  # while held, it hangs 45 mm above the floor
+    assert result.moved["Box"][0] == pytest.approx(45.0, abs=1.0)  # pull stroke: 0.75 x 60 mm
     assert not result.released.success  # let go, it drops back
     assert result.released.reason == "no face exposed: bottom 0.00 < 0.50"
     assert result.released.moved["Box"][0] < 1.0
