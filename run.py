@@ -22,6 +22,8 @@ EPILOG = """\
 examples:
   analogy solve scenes/books-shelf-2.obj              rank suggestions from the shipped knowledge
   analogy solve scenes/bread.obj --json               the same as JSON for pipelines
+  analogy solve scenes/bread.obj --verify             check them in physics, falling back on failure
+  analogy eval scenes --leave-one-out --verify        success rates over the shipped scenes
   analogy inspect scenes/cans-shelf.obj               objects, sizes and blocked sides
   analogy teach scenes/bread.obj --kb my.db           teach a new example by answering prompts
   analogy kb import-legacy all_scenes.db --kb K.db    import the original tool's knowledge
@@ -486,7 +488,7 @@ def _scene_options(p, contact=True):
 
 def _action_options(group) -> None:
     """Overrides of the task file's [actions] / [check] values (defaults: sim.params)."""
-    group.add_argument("--stroke", type=float, metavar="MM", help="stroke length in mm (default: half the target's extent, 20-150)")
+    group.add_argument("--stroke", type=float, metavar="MM", help="stroke length in mm (default: half the target's extent along the vector, three quarters for pull; 20-150)")
     group.add_argument("--speed", type=float, metavar="MM_S", help="effector speed in mm/s (default 250)")
     group.add_argument("--force", type=float, metavar="N", help="effector force limit in newtons (default 50)")
     group.add_argument("--hold", type=float, metavar="S", help="seconds the effector holds before the goal check (default 0.25)")
