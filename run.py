@@ -142,11 +142,10 @@ def cmd_solve(args) -> int:
     target = _target(args, scene, task, contacts)
     weights = get_scorer(args.scorer)
     with _open_kb(args.kb, create=False) as kb:
-        examples = kb.examples()
-    solution = solve(
-        scene, target, examples, contact_method=args.contact, tolerance=args.tolerance, weights=weights,
-        top_examples=args.top_scenes, top_rotations=args.top_rotations,
-    )
+        solution = solve(
+            scene, target, kb.source(), contact_method=args.contact, tolerance=args.tolerance, weights=weights,
+            top_examples=args.top_scenes, top_rotations=args.top_rotations,
+        )
     if not args.verify:
         for flag in ("verify_all", "render", "save"):
             if getattr(args, flag):

@@ -109,6 +109,30 @@ def example_of(scene, target: str, levels, fractions, contact_method: str, opera
     )
 
 
+class ExampleList:
+    """A list of examples seen as what :func:`analogy.solve.solve` reads: arrays and items.
+
+    Anything with ``arrays() -> (levels (N, 6), canonical half sizes (N, 3))``,
+    ``example(i) -> Example`` and ``len()`` can stand in for it, so a large
+    knowledge base can hand over its numbers in one query and build Example
+    objects only for the few candidates kept.
+    """
+
+    def __init__(self, examples):
+        self._examples = list(examples)
+
+    def __len__(self) -> int:
+        return len(self._examples)
+
+    def arrays(self) -> tuple[np.ndarray, np.ndarray]:
+        """Levels (N, 6) and canonical half sizes (N, 3), insertion order."""
+        return example_arrays(self._examples)
+
+    def example(self, index: int) -> Example:
+        """The example at ``index`` (0-based, insertion order)."""
+        return self._examples[index]
+
+
 def example_arrays(examples) -> tuple[np.ndarray, np.ndarray]:
     """Stack examples for the scorer: levels (N, 6) int64 and canonical half sizes (N, 3) float64."""
     if not examples:

@@ -15,7 +15,7 @@ import numpy as np
 
 from .boxes import Box
 from .contact import analyse_contacts
-from .examples import OPERATIONS, Example, example_arrays
+from .examples import OPERATIONS, Example, ExampleList
 from .frames import FACES, half_sizes_to_canonical
 from .rotations import NAMES
 from .scene import Scene
@@ -73,23 +73,29 @@ def target_contacts(scene: Scene, target: str, method: str = "exact", tolerance:
 def solve(
     scene: Scene,
     target: str,
-    examples: list[Example],
+    examples,
     contact_method: str = "exact",
     tolerance: float | None = None,
     weights: Weights = LEGACY,
     top_examples: int = 3,
     top_rotations: int = 3,
 ) -> Solution:
-    """Rank ``examples`` for ``target`` and transfer each candidate's operations onto it."""
+    """Rank ``examples`` for ``target`` and transfer each candidate's operations onto it.
+
+    ``examples`` is a list of Example, or anything like
+    :class:`~analogy.examples.ExampleList` (``arrays()``, ``example(i)``, ``len()``),
+    such as :meth:`knowledge.store.KnowledgeBase.source`.
+    """
+    source = examples if hasattr(examples, "arrays") else ExampleList(examples)
     obj = scene.object(target)
     levels, fractions = target_contacts(scene, target, contact_method, tolerance)
     box = obj.box
     candidates: list[Candidate] = []
-    if examples:
-        ex_levels, ex_halves = example_arrays(examples)
+    if len(source):
+        ex_levels, ex_halves = source.arrays()
         scores = score_matrix(levels, half_sizes_to_canonical(box.half_size, scene.up), ex_levels, ex_halves, weights)
         for match in rank(scores, top_examples=top_examples, top_rotations=top_rotations):
-            example = examples[match.example]
+            example = source.example(match.example)
             candidates.append(
                 Candidate(
                     rank=match.rank,

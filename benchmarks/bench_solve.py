@@ -12,6 +12,7 @@ import argparse
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -34,6 +35,20 @@ def wall(cmd: list[str], runs: int, ok=(0,)) -> float:
     return statistics.median(times)
 
 
+def big_kb(path: Path, n: int) -> Path:
+    """A knowledge base of ``n`` copies of the shipped bread example (targets renamed)."""
+    import dataclasses
+
+    sys.path.insert(0, str(ROOT))
+    from knowledge.store import KnowledgeBase
+    from knowledge.textio import loads
+
+    (example,) = loads((ROOT / "knowledge" / "examples" / "bread-Object.3.toml").read_text())
+    with KnowledgeBase.open(path) as kb:
+        kb.add_many([dataclasses.replace(example, target=f"Object.{i}") for i in range(n)])
+    return path
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--scene", default="scenes/books-shelf-2.obj")
@@ -43,6 +58,11 @@ def main() -> None:
     solve = wall([sys.executable, "run.py", "solve", args.scene, "--json"], args.runs)
     print(f"python + import numpy      {baseline * 1000:8.1f} ms")
     print(f"analogy solve {args.scene}  {solve * 1000:8.1f} ms   ratio to baseline {solve / baseline:5.2f}x")
+    with tempfile.TemporaryDirectory() as folder:
+        kb = big_kb(Path(folder) / "big.db", 100_000)
+        t = wall([sys.executable, "run.py", "solve", "scenes/bread.obj", "--kb", str(kb), "--json"], args.runs)
+        print(f"analogy solve scenes/bread.obj with a 100k-example knowledge base  {t * 1000:8.1f} ms   "
+              f"ratio to baseline {t / baseline:5.2f}x")
     for scene in VERIFY_SCENES:
         # exit code 1 (nothing succeeded) is a result, not a failure of the benchmark
         t = wall([sys.executable, "run.py", "solve", scene, "--verify", "--json", "--quiet"], max(3, args.runs // 2), ok=(0, 1))

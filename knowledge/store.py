@@ -501,6 +501,15 @@ class KnowledgeBase:
         """Every example in id order (= insertion order), with ``.id`` set. One query."""
         return _rows_to_examples(self._db.execute(_SELECT + " ORDER BY e.id").fetchall())
 
+    def source(self) -> "KnowledgeSource":
+        """The examples as the scorer reads them: arrays in one query, Example objects on demand.
+
+        Scoring a target needs only levels and half sizes; a 100k-example base
+        hands those over without building 100k Example objects (see
+        :class:`analogy.examples.ExampleList`). Valid while the base is open.
+        """
+        return KnowledgeSource(self)
+
     def get(self, example_id: int) -> Example:
         """The example with ``example_id``; KnowledgeBaseError listing nearby ids if there is none."""
         rows = self._db.execute(_SELECT + " WHERE e.id = ?", (int(example_id),)).fetchall()
@@ -529,6 +538,40 @@ class KnowledgeBase:
             f"no example with id {example_id} in {self.path}; nearby ids: {', '.join(map(str, near))} "
             f"({len(ids)} examples, ids {ids[0]} to {ids[-1]})"
         )
+
+
+_SELECT_ARRAYS = (
+    "SELECT e.id, s.up, "
+    + ", ".join(f"e.half_{a}" for a in _AXES)
+    + ", "
+    + ", ".join(f"e.level_{f}" for f in FACES)
+    + " FROM examples e JOIN scenes s ON s.id = e.scene_id ORDER BY e.id"
+)
+
+
+class KnowledgeSource:
+    """A knowledge base's examples for :func:`analogy.solve.solve` (``arrays``, ``example``, ``len``)."""
+
+    def __init__(self, kb: KnowledgeBase):
+        rows = kb._db.execute(_SELECT_ARRAYS).fetchall()
+        self._kb = kb
+        self.ids = np.array([r[0] for r in rows], dtype=np.int64)
+        numbers = np.array([r[2:] for r in rows], dtype=np.float64).reshape(-1, 9)
+        half, self._levels = numbers[:, :3], numbers[:, 3:].astype(np.int64)
+        z_up = np.array([r[1] == "z" for r in rows], dtype=bool)
+        # z-up half sizes (x, y, z) are (x, z, y) in the canonical frame (analogy.frames).
+        self._halves = np.where(z_up[:, None], half[:, [0, 2, 1]], half)
+
+    def __len__(self) -> int:
+        return len(self.ids)
+
+    def arrays(self) -> tuple[np.ndarray, np.ndarray]:
+        """Levels (N, 6) int64 and canonical half sizes (N, 3), id order."""
+        return self._levels, self._halves
+
+    def example(self, index: int) -> Example:
+        """The example at position ``index`` in id order."""
+        return self._kb.get(int(self.ids[index]))
 
 
 def _rows_to_examples(rows) -> list[Example]:

@@ -456,3 +456,17 @@ def test_frozen_v1_schema_agrees_with_the_python_constants():
     assert f"operation IN ({quoted(OPERATIONS)})" in v1
     for face in FACES:
         assert f"level_{face} INTEGER NOT NULL CHECK (level_{face} IN (0, 1, 2))" in v1
+
+
+def test_source_gives_the_same_arrays_and_examples_as_examples(tmp_path):
+    from analogy.examples import ExampleList
+    from tests.knowledge.kb_strategies import assert_same_example, make_example
+
+    with KnowledgeBase.open(tmp_path / "k.db") as kb:
+        kb.add_many([make_example(i, up="z" if i % 2 else "y") for i in range(40)])
+        source, listed = kb.source(), ExampleList(kb.examples())
+        assert len(source) == len(listed) == 40
+        for ours, theirs in zip(source.arrays(), listed.arrays()):
+            assert np.array_equal(ours, theirs)
+        for i in (0, 7, 39):
+            assert_same_example(source.example(i), listed.example(i), check_id=True)
