@@ -1,11 +1,12 @@
 """Batch evaluation: solve (and verify) every scene of a suite, with success rates.
 
-:func:`evaluate` takes a suite (task files, scene files, folders of them),
-picks the knowledge per scene by mode, runs one job per scene and returns an
-:class:`Evaluation`: per scene and operation the analogy's top choice and,
-with ``verify``, what physics made of it; success rates with 95 % Wilson
-score intervals (:mod:`sim.stats`) per operation, overall and per generated
-scene family; the same as a table, JSON, CSV, Markdown and a PNG plot.
+This module holds collecting the suite, the knowledge modes, the per-scene
+job and its executors, and :func:`evaluate`. It takes a suite (task files,
+scene files, folders of them), picks the knowledge per scene by mode, runs one
+job per scene and returns an :class:`~sim.results.Evaluation`: per scene and
+operation the analogy's top choice and, with ``verify``, what physics made of
+it, with success rates (:mod:`sim.results`). :mod:`sim.report` writes it as a
+table, CSV, Markdown and a PNG plot. The names of both stay importable from here.
 
 Knowledge modes (examples always come from a knowledge base, default the
 shipped one, :func:`knowledge.default.ensure_default_kb`):
@@ -22,7 +23,7 @@ shipped one, :func:`knowledge.default.ensure_default_kb`):
                   dissertation's "taught on one scene" column), for every scene
                   of the suite (the named scene itself included, if present).
 
-Per scene and operation (:class:`OpResult`): the top-ranked candidate (rank 1
+Per scene and operation (:class:`~sim.results.OpResult`): the top-ranked candidate (rank 1
 of top_scenes x top_rotations) is the analogy's choice: its source example,
 rotation and score. With ``verify`` the candidates are simulated in rank order
 until one succeeds (:func:`sim.fallback.verify_solution`, verify_all=False):
@@ -60,483 +61,24 @@ returned, in suite order, with ``partial=True``.
 from __future__ import annotations
 
 import contextlib
-import csv
 import functools
-import io
-import json
 import logging
 import time
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 from analogy.errors import AnalogyError, UsageError
 from analogy.examples import OPERATIONS
 
-from .stats import Z95, Rate, rate_of
+# The records and the report functions lived here: importable from here too (__all__).
+from .report import CSV_COLUMNS, MD_COLUMNS, check_plotting, plot_rates, write_reports
+from .results import Evaluation, OpResult, SceneResult
 
 log = logging.getLogger(__name__)
 
 MODES: tuple[str, ...] = ("kb", "leave-one-out", "single")
 EXECUTORS: tuple[str, ...] = ("local", "dask")
-
-#: Scene file suffixes a suite may name directly (the task file beside them is used).
-_SCENE_SUFFIXES = (".obj", ".stl", ".ply", ".off", ".glb", ".gltf")
-
-
-# ----------------------------------------------------------------------------- results
-
-
-@dataclass(frozen=True)
-class OpResult:
-    """One operation of one scene.
-
-    top1_success, success_with_fallback : bool, or None without verification
-    rank        : candidate rank (1-based) of the first success, None if none
-    trials      : suggestions simulated for this operation
-    seconds     : wall time of those trials (not part of the comparable result)
-    top1_source, top1_example_id, top1_rotation, top1_score : the rank-1 candidate
-                  (source scene name, example id, rotation name, score); None without candidates
-    top1_suggested : whether the rank-1 candidate has a suggestion for this operation
-    candidates  : candidates with a suggestion for this operation (at most top_scenes x top_rotations)
-    success_source : source scene name of the candidate that succeeded, None if none
-    """
-
-    top1_success: bool | None = None
-    success_with_fallback: bool | None = None
-    rank: int | None = None
-    trials: int = 0
-    seconds: float = field(default=0.0, compare=False)
-    top1_source: str | None = None
-    top1_example_id: int | None = None
-    top1_rotation: str | None = None
-    top1_score: float | None = None
-    top1_suggested: bool = False
-    candidates: int = 0
-    success_source: str | None = None
-
-    def to_dict(self, timings: bool = True) -> dict:
-        """The JSON shape of one operation (``seconds`` only with ``timings``)."""
-        data = {
-            "top1_success": self.top1_success,
-            "success_with_fallback": self.success_with_fallback,
-            "rank": self.rank,
-            "trials": self.trials,
-        }
-        if timings:
-            data["seconds"] = round(self.seconds, 6)
-        data.update(
-            top1_source=self.top1_source,
-            top1_example_id=self.top1_example_id,
-            top1_rotation=self.top1_rotation,
-            top1_score=self.top1_score,
-            top1_suggested=self.top1_suggested,
-            candidates=self.candidates,
-            success_source=self.success_source,
-        )
-        return data
-
-
-@dataclass(frozen=True)
-class SceneResult:
-    """One scene of the suite: its per-operation results, or the error that stopped it.
-
-    scene     : the scene's name (its file's stem)
-    family    : the task file's ``[meta] family`` (generated scenes), else None
-    path      : the task file, as the suite named it
-    target    : the task's target object, or None
-    knowledge : how many examples the scene was solved with
-    ops       : op -> OpResult, in the evaluation's operation order
-    error     : why the scene could not be (fully) evaluated, or None
-    seconds   : wall time of the whole job (load, solve, world, trials)
-    """
-
-    scene: str
-    family: str | None
-    path: str
-    target: str | None
-    knowledge: int
-    ops: dict
-    error: str | None = None
-    seconds: float = field(default=0.0, compare=False)
-
-    def to_dict(self, timings: bool = True) -> dict:
-        """{"scene", "family", "path", "target", "knowledge", "error", ["seconds"], op: {...}, ...}."""
-        data = {
-            "scene": self.scene,
-            "family": self.family,
-            "path": self.path,
-            "target": self.target,
-            "knowledge": self.knowledge,
-            "error": self.error,
-        }
-        if timings:
-            data["seconds"] = round(self.seconds, 6)
-        for op, result in self.ops.items():
-            data[op] = result.to_dict(timings)
-        return data
-
-
-@dataclass(frozen=True)
-class Evaluation:
-    """The outcome of :func:`evaluate`: settings, scenes in suite order, and whether it was cut short.
-
-    mode     : "kb", "leave-one-out" or "single"
-    ops      : operations evaluated, in OPERATIONS order
-    verify   : whether suggestions were simulated
-    scenes   : SceneResult per finished scene, in suite order
-    partial  : True when interrupted before every scene finished
-    total    : scenes in the suite
-    kb       : the knowledge base the examples came from
-    single   : the scene name of mode "single", else None
-    settings : top_scenes, top_rotations, contact, scorer
-    """
-
-    mode: str
-    ops: tuple[str, ...]
-    verify: bool
-    scenes: tuple[SceneResult, ...]
-    partial: bool = False
-    total: int = 0
-    kb: str = ""
-    single: str | None = None
-    settings: dict = field(default_factory=dict)
-
-    # -- numbers ------------------------------------------------------------------------------
-
-    def rates(self, scenes=None, z: float = Z95) -> dict | None:
-        """{op: {"top1": Rate, "with_fallback": Rate, "errors": n}, "overall": {...}}, None without verify.
-
-        ``overall`` pools every (scene, operation) pair. Error rows count as
-        failures.
-        """
-        if not self.verify:
-            return None
-        scenes = self.scenes if scenes is None else scenes
-        out = {}
-        for op in self.ops:
-            out[op] = _rates([s.ops[op] for s in scenes], [s.error for s in scenes], z)
-        rows = [s.ops[op] for s in scenes for op in self.ops]
-        out["overall"] = _rates(rows, [s.error for s in scenes for _ in self.ops], z)
-        return out
-
-    def families(self) -> list[str]:
-        """Scene families present (generated scenes), sorted."""
-        return sorted({s.family for s in self.scenes if s.family is not None})
-
-    def summary(self) -> dict:
-        """{op: {"top1": [k, n, lo, hi], "with_fallback": [...], "errors": e}, "overall": {...}}.
-
-        Without verification: the same keys with None for the rates.
-        """
-        return _summary_dict(self, self.scenes)
-
-    def family_summary(self) -> dict:
-        """family -> the :meth:`summary` of its scenes (generated suites; {} otherwise)."""
-        return {f: _summary_dict(self, [s for s in self.scenes if s.family == f]) for f in self.families()}
-
-    # -- outputs ------------------------------------------------------------------------------
-
-    def to_dict(self, timings: bool = True) -> dict:
-        """The JSON document. Deterministic: with ``timings=False`` byte-identical between runs."""
-        return {
-            "mode": self.mode,
-            "ops": list(self.ops),
-            "verify": self.verify,
-            "partial": self.partial,
-            "total": self.total,
-            "done": len(self.scenes),
-            "errors": sum(1 for s in self.scenes if s.error is not None),
-            "kb": self.kb,
-            "single": self.single,
-            "settings": dict(self.settings),
-            "scenes": [s.to_dict(timings) for s in self.scenes],
-            "summary": self.summary(),
-            "families": self.family_summary(),
-        }
-
-    def to_json(self, timings: bool = True) -> str:
-        """:meth:`to_dict` as indented JSON text, ending in a newline."""
-        return json.dumps(self.to_dict(timings), indent=2) + "\n"
-
-    def to_csv(self, timings: bool = True) -> str:
-        """One row per (scene, operation); booleans true/false, None as an empty field."""
-        buffer = io.StringIO()
-        writer = csv.writer(buffer, lineterminator="\n")
-        columns = [c for c in CSV_COLUMNS if timings or c != "seconds"]
-        writer.writerow(columns)
-        for s in self.scenes:
-            for op in self.ops:
-                row = _flat_row(s, op)
-                writer.writerow([_csv_value(row[c]) for c in columns])
-        return buffer.getvalue()
-
-    def to_markdown(self, timings: bool = True) -> str:
-        """A Markdown report: the per-scene table, then success rates (and per family)."""
-        lines = [f"# {self.title()}", ""]
-        if self.partial:
-            lines += [f"**Partial:** interrupted after {len(self.scenes)} of {self.total} scenes.", ""]
-        columns = [c for c in MD_COLUMNS if timings or c != "seconds"]
-        lines += ["## Scenes", "", _md_row(columns), _md_row(["---"] * len(columns))]
-        for s in self.scenes:
-            for op in self.ops:
-                row = _flat_row(s, op)
-                lines.append(_md_row([_md_value(row[c]) for c in columns]))
-        lines.append("")
-        if self.verify:
-            lines += ["## Success rates (95 % Wilson score intervals)", ""]
-            lines += _md_rates(self.rates())
-            for family in self.families():
-                lines += ["", f"### Family {family}", ""]
-                lines += _md_rates(self.rates([s for s in self.scenes if s.family == family]))
-            lines.append("")
-        return "\n".join(lines)
-
-    def title(self) -> str:
-        """One line: mode, what was done, operations."""
-        mode = f"single ({self.single})" if self.mode == "single" else self.mode
-        what = "verified in physics" if self.verify else "analogy only (not verified)"
-        return f"Evaluation: {mode}, {len(self.scenes)} scenes, {what}, ops {', '.join(self.ops)}"
-
-    def table(self) -> str:
-        """A readable fixed-width table of the scenes and the success rates, for a terminal."""
-        return _text_table(self)
-
-    def plot(self, path) -> Path:
-        """Write a PNG bar chart of success rates by operation (see :func:`plot_rates`)."""
-        return plot_rates([self], path)
-
-
-def _rates(results, errors, z) -> dict:
-    top1 = [r.top1_success is True for r in results]
-    fallback = [r.success_with_fallback is True for r in results]
-    n = len(results)
-    return {
-        "top1": rate_of(sum(top1), n, z),
-        "with_fallback": rate_of(sum(fallback), n, z),
-        "errors": sum(1 for e in errors if e is not None),
-    }
-
-
-def _summary_dict(evaluation: Evaluation, scenes) -> dict:
-    rates = evaluation.rates(scenes)
-    keys = (*evaluation.ops, "overall")
-    if rates is None:
-        errors = sum(1 for s in scenes if s.error is not None)
-        return {
-            k: {"top1": None, "with_fallback": None, "errors": errors * (len(evaluation.ops) if k == "overall" else 1)}
-            for k in keys
-        }
-    return {
-        k: {"top1": rates[k]["top1"].as_list(), "with_fallback": rates[k]["with_fallback"].as_list(),
-            "errors": rates[k]["errors"]}
-        for k in keys
-    }  # fmt: skip
-
-
-# ----------------------------------------------------------------------------- flat rows
-
-#: Columns of :meth:`Evaluation.to_csv`, one row per (scene, operation).
-CSV_COLUMNS: tuple[str, ...] = (
-    "scene", "family", "path", "target", "op", "top1_success", "success_with_fallback", "rank", "trials",
-    "seconds", "top1_source", "top1_example_id", "top1_rotation", "top1_score", "top1_suggested", "candidates",
-    "success_source", "knowledge", "error",
-)  # fmt: skip
-#: Columns of the Markdown scene table.
-MD_COLUMNS: tuple[str, ...] = (
-    "scene", "family", "op", "top1_success", "success_with_fallback", "rank", "trials", "seconds",
-    "top1_source", "top1_rotation", "top1_score", "error",
-)  # fmt: skip
-
-
-def _flat_row(s: SceneResult, op: str) -> dict:
-    r = s.ops[op]
-    return {
-        "scene": s.scene, "family": s.family, "path": s.path, "target": s.target, "op": op,
-        "top1_success": r.top1_success, "success_with_fallback": r.success_with_fallback, "rank": r.rank,
-        "trials": r.trials, "seconds": round(r.seconds, 6), "top1_source": r.top1_source,
-        "top1_example_id": r.top1_example_id, "top1_rotation": r.top1_rotation, "top1_score": r.top1_score,
-        "top1_suggested": r.top1_suggested, "candidates": r.candidates, "success_source": r.success_source,
-        "knowledge": s.knowledge, "error": s.error,
-    }  # fmt: skip
-
-
-def _csv_value(value) -> str:
-    if value is None:
-        return ""
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, float):
-        return repr(value)
-    return str(value)
-
-
-def _md_value(value) -> str:
-    if value is None:
-        return "-"
-    if isinstance(value, bool):
-        return "yes" if value else "no"
-    if isinstance(value, float):
-        return repr(value)
-    return str(value).replace("|", "\\|").replace("\n", " ")
-
-
-def _md_row(cells) -> str:
-    return "| " + " | ".join(cells) + " |"
-
-
-def _md_rates(rates: dict) -> list[str]:
-    head = ["op", "top-1 k", "n", "top-1 rate", "top-1 95% CI", "fallback k", "fallback rate", "fallback 95% CI", "errors"]
-    lines = [_md_row(head), _md_row(["---"] * len(head))]
-    for key, r in rates.items():
-        t, f = r["top1"], r["with_fallback"]
-        lines.append(_md_row([
-            key, str(t.k), str(t.n), _md_rate(t), f"{t.lo:.4f} – {t.hi:.4f}",
-            str(f.k), _md_rate(f), f"{f.lo:.4f} – {f.hi:.4f}", str(r["errors"]),
-        ]))  # fmt: skip
-    return lines
-
-
-def _md_rate(rate: Rate) -> str:
-    return "-" if rate.rate is None else f"{rate.rate:.4f}"
-
-
-# ----------------------------------------------------------------------------- text table
-
-
-def _cell(r: OpResult, verify: bool) -> str:
-    if not verify:
-        if r.top1_source is None:
-            return "-"
-        mark = "" if r.top1_suggested else " (none)"
-        return f"{r.top1_source} {r.top1_rotation} {r.top1_score:.3f}{mark}"
-    if r.success_with_fallback:
-        how = "ok top-1" if r.top1_success else f"ok rank {r.rank}"
-    elif r.candidates == 0 and r.top1_source is not None:
-        return "FAIL (no suggestion)"
-    else:
-        how = "FAIL"
-    return f"{how} ({r.trials} trial{'s' if r.trials != 1 else ''})"
-
-
-def _pct(rate: Rate) -> str:
-    if rate.n == 0:
-        return "-/0"
-    return f"{rate.k}/{rate.n} {100 * rate.k / rate.n:3.0f}% [{100 * rate.lo:.0f}-{100 * rate.hi:.0f}%]"
-
-
-def _text_table(e: Evaluation) -> str:
-    lines = [e.title() + (f"  (PARTIAL: {len(e.scenes)} of {e.total})" if e.partial else "")]
-    lines.append(f"knowledge: {e.kb}")
-    width = max([len("scene")] + [len(s.scene) for s in e.scenes])
-    fam = max([len("family")] + [len(s.family or "-") for s in e.scenes])
-    cells = {s.scene + s.path: [_cell(s.ops[op], e.verify) for op in e.ops] for s in e.scenes}
-    col = max([22] + [len(c) for row in cells.values() for c in row])
-    lines.append((f"{'scene':<{width}}  {'family':<{fam}}  " + "  ".join(f"{op:<{col}}" for op in e.ops)).rstrip())
-    for s in e.scenes:
-        row = "  ".join(f"{c:<{col}}" for c in cells[s.scene + s.path]).rstrip()
-        lines.append(f"{s.scene:<{width}}  {s.family or '-':<{fam}}  {row}")
-        if s.error is not None:
-            lines.append(f"{'':<{width}}  error: {s.error}")
-    if e.verify:
-        lines.append("")
-        lines.append("success, 95% Wilson score interval:")
-        lines += _text_rates(e.rates(), "")
-        for family in e.families():
-            lines.append(f"family {family}:")
-            lines += _text_rates(e.rates([s for s in e.scenes if s.family == family]), "  ")
-    return "\n".join(lines) + "\n"
-
-
-def _text_rates(rates: dict, indent: str) -> list[str]:
-    lines = [f"{indent}{'':<9}{'top-1':<24}{'with fallback':<24}errors"]
-    for key, r in rates.items():
-        lines.append(f"{indent}{key:<9}{_pct(r['top1']):<24}{_pct(r['with_fallback']):<24}{r['errors']}")
-    return lines
-
-
-# ----------------------------------------------------------------------------- plot
-
-
-def check_plotting(verify: bool = True) -> None:
-    """Raise UsageError unless a plot can be made: ``verify`` is set and matplotlib imports.
-
-    Call it before a long evaluation whose plot is asked for.
-    """
-    if not verify:
-        raise UsageError("a plot of success rates needs a verified evaluation (--verify)")
-    try:
-        import matplotlib  # noqa: F401
-    except ImportError:
-        raise UsageError(
-            "plotting needs matplotlib, which is not installed: pip install matplotlib (or analogy[plot])"
-        ) from None
-
-
-def plot_rates(evaluations, path) -> Path:
-    """PNG of success rates by operation (and overall): per evaluation (mode) a top-1 and a fallback bar,
-    with 95 % Wilson intervals as error bars. Needs matplotlib (Agg backend, no display).
-
-    Raises UsageError if matplotlib is missing or an evaluation was not verified.
-    """
-    evaluations = list(evaluations)
-    check_plotting(verify=bool(evaluations) and all(e.verify for e in evaluations))
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    keys = list(dict.fromkeys(k for e in evaluations for k in (*e.ops, "overall")))
-    series = []
-    for e in evaluations:
-        rates = e.rates()
-        label = f"single {e.single}" if e.mode == "single" else e.mode
-        for kind, name in (("top1", "top-1"), ("with_fallback", "with fallback")):
-            series.append((f"{label}, {name}", [rates.get(k, {}).get(kind) for k in keys]))
-    figure = Figure(figsize=(max(5.0, 1.6 * len(keys) + 1.0), 4.0), dpi=100)
-    FigureCanvasAgg(figure)
-    axes = figure.add_subplot(1, 1, 1)
-    width = 0.8 / len(series)
-    for i, (label, rates) in enumerate(series):
-        xs = [j + (i - (len(series) - 1) / 2) * width for j in range(len(keys))]
-        ys = [r.rate if r is not None and r.rate is not None else 0.0 for r in rates]
-        low = [y - r.lo if r is not None and r.n else 0.0 for y, r in zip(ys, rates)]
-        high = [r.hi - y if r is not None and r.n else 0.0 for y, r in zip(ys, rates)]
-        axes.bar(xs, ys, width=width, label=label, yerr=[low, high], capsize=3)
-    axes.set_xticks(range(len(keys)), keys)
-    axes.set_ylim(0.0, 1.05)
-    axes.set_ylabel("success rate (95% Wilson interval)")
-    n = max(len(e.scenes) for e in evaluations)
-    axes.set_title(f"Success rates over {n} scenes" + (" (partial)" if any(e.partial for e in evaluations) else ""))
-    axes.legend(fontsize="small", loc="upper right")
-    figure.tight_layout()
-    path = Path(path)
-    try:
-        figure.savefig(path, format="png")
-    except OSError as exc:
-        raise UsageError(f"cannot write the plot {path}: {exc.strerror or exc}") from None
-    return path
-
-
-def write_reports(evaluation: Evaluation, json_path=None, csv_path=None, markdown_path=None, plot_path=None,
-                  timings: bool = True) -> list[Path]:
-    """Write the requested files (any may be None); returns the paths written. UsageError if one cannot be."""
-    written = []
-    for path, text in (
-        (json_path, evaluation.to_json if json_path else None),
-        (csv_path, evaluation.to_csv if csv_path else None),
-        (markdown_path, evaluation.to_markdown if markdown_path else None),
-    ):
-        if path is None:
-            continue
-        path = Path(path)
-        try:
-            path.write_text(text(timings), encoding="utf-8", newline="\n")
-        except OSError as exc:
-            raise UsageError(f"cannot write {path}: {exc.strerror or exc}") from None
-        written.append(path)
-    if plot_path is not None:
-        written.append(evaluation.plot(plot_path))
-    return written
-
 
 # ----------------------------------------------------------------------------- the suite
 
@@ -1027,10 +569,10 @@ def _run_dask(jobs, knowledge, settings, scheduler, collect) -> None:
             client.close()
 
 
-
 __all__ = [
     "CSV_COLUMNS",
     "EXECUTORS",
+    "MD_COLUMNS",
     "MODES",
     "Evaluation",
     "Knowledge",

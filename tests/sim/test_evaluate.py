@@ -1,4 +1,4 @@
-"""sim.evaluate: suites, knowledge modes, results, outputs, parallel and interrupted runs."""
+"""sim.evaluate, sim.results, sim.report: suites, knowledge modes, results, outputs, parallel and interrupted runs."""
 
 from __future__ import annotations
 
@@ -15,16 +15,10 @@ from analogy.generate import FAMILIES, generate
 from analogy.scene import file_sha256
 from knowledge.default import ensure_default_kb
 from knowledge.store import KnowledgeBase
-from sim.evaluate import (
-    CSV_COLUMNS,
-    Evaluation,
-    check_plotting,
-    collect_suite,
-    evaluate,
-    example_matches,
-    leave_one_out,
-    write_reports,
-)
+from sim import report
+from sim.evaluate import collect_suite, evaluate, example_matches, leave_one_out
+from sim.report import CSV_COLUMNS, check_plotting, write_reports
+from sim.results import Evaluation
 from sim.stats import wilson_interval
 
 from .conftest import SCENES
@@ -340,6 +334,26 @@ def test_table_lists_scenes_and_rates(verified):
     for name in FAST:
         assert name in table
     assert "95% Wilson" in table and "overall" in table
+
+
+def test_methods_and_report_functions_agree(verified):
+    assert verified.to_csv(timings=False) == report.to_csv(verified, timings=False)
+    assert verified.to_markdown(timings=False) == report.to_markdown(verified, timings=False)
+    assert verified.table() == report.text_table(verified)
+
+
+def test_records_and_reports_are_still_importable_from_sim_evaluate():
+    """run.py and older callers import them from sim.evaluate: the same objects as in their new homes."""
+    import sim.evaluate
+    import sim.results
+
+    moved = {
+        report: ["CSV_COLUMNS", "MD_COLUMNS", "check_plotting", "plot_rates", "write_reports"],
+        sim.results: ["Evaluation", "OpResult", "SceneResult"],
+    }
+    for module, names in moved.items():
+        for name in names:
+            assert getattr(sim.evaluate, name) is getattr(module, name), name
 
 
 # ----------------------------------------------------------------------------- arguments
