@@ -53,20 +53,26 @@ def line_of(text, needle):
     return hits[0]
 
 
-def assert_scene_error(path, line, *phrases):
-    """load_scene(path) raises one SceneFileError naming path:line and saying ``phrases``."""
-    with pytest.raises(SceneFileError) as info:
-        load_scene(path)
+def assert_file_error(error_type, call, path, line, *phrases):
+    """``call()`` raises one ``error_type`` naming ``path`` (and ``line``) and saying ``phrases``."""
+    with pytest.raises(error_type) as info:
+        call()
     exc = info.value
     message = str(exc)
     assert isinstance(exc, AnalogyError)
     assert str(path) in message
     assert exc.line == line, message
     if line is not None:
-        assert f"{path}:{line}:" in message
+        assert message.startswith(f"{path}:{line}: "), message
     for phrase in phrases:
         assert phrase in message, message
-    assert "None" not in message
+    return exc
+
+
+def assert_scene_error(path, line, *phrases):
+    """load_scene(path) raises one SceneFileError naming path:line and saying ``phrases``."""
+    exc = assert_file_error(SceneFileError, lambda: load_scene(path), path, line, *phrases)
+    assert "None" not in str(exc)
     return exc
 
 

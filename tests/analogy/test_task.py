@@ -6,11 +6,11 @@ from pathlib import Path
 
 import pytest
 
-from analogy.errors import AnalogyError, TaskFileError
+from analogy.errors import TaskFileError
 from analogy.scene import load_scene
 from analogy.task import Task, check_task, default_task, load_task, task_path_for
 
-from .test_objfile import cube_lines
+from .test_objfile import assert_file_error, cube_lines
 
 FULL = '''\
 [scene]
@@ -43,18 +43,7 @@ def write(tmp_path, text, name="books-shelf.toml"):
 
 def assert_task_error(path, line, *phrases, call=None):
     """``call()`` (default: load_task(path)) raises one TaskFileError naming path (and line) and saying phrases."""
-    with pytest.raises(TaskFileError) as info:
-        call() if call is not None else load_task(path)
-    exc = info.value
-    message = str(exc)
-    assert isinstance(exc, AnalogyError)
-    assert str(path) in message
-    assert exc.line == line, message
-    if line is not None:
-        assert message.startswith(f"{path}:{line}: "), message
-    for phrase in phrases:
-        assert phrase in message, message
-    return exc
+    return assert_file_error(TaskFileError, call if call is not None else (lambda: load_task(path)), path, line, *phrases)
 
 
 def line_of(text, needle):
