@@ -30,7 +30,7 @@ def kb(tmp_path, capsys):
 
 def test_every_command_has_help(capsys):
     parser = run.build_parser()
-    commands = ["solve", "inspect", "teach", "kb", "build"]
+    commands = ["solve", "inspect", "teach", "kb", "eval", "generate", "build"]
     for command in commands:
         with pytest.raises(SystemExit) as exit_info:
             parser.parse_args([command, "--help"])
