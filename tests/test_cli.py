@@ -29,8 +29,12 @@ def kb(tmp_path, capsys):
 
 
 def test_every_command_has_help(capsys):
+    import argparse
+
     parser = run.build_parser()
-    commands = ["solve", "inspect", "teach", "kb", "eval", "generate", "build"]
+    (sub,) = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+    commands = list(sub.choices)
+    assert {"solve", "inspect", "teach", "kb", "eval", "generate", "build"} <= set(commands)
     for command in commands:
         with pytest.raises(SystemExit) as exit_info:
             parser.parse_args([command, "--help"])
