@@ -386,7 +386,18 @@ def cmd_kb_show(args) -> int:
     return EXIT_OK
 
 
+def _writable_kb(args, action: str):
+    """The --kb path for a command that changes a knowledge base; the shipped one is text."""
+    if args.kb is None:
+        raise UsageError(
+            f"kb {action} changes a knowledge base: give --kb FILE. The shipped knowledge is built from "
+            "knowledge/examples/*.toml; add or delete files there (analogy teach without --kb adds one)"
+        )
+    return args.kb
+
+
 def cmd_kb_remove(args) -> int:
+    _writable_kb(args, "remove")
     if not args.id and not args.scene:
         raise UsageError("say what to remove: --id N [N ...] or --scene NAME")
     with _open_kb(args.kb, create=False) as kb:
@@ -398,7 +409,7 @@ def cmd_kb_remove(args) -> int:
 def cmd_kb_import_legacy(args) -> int:
     from knowledge.legacy import import_legacy
 
-    with _open_kb(args.kb, create=True) as kb:
+    with _open_kb(_writable_kb(args, "import-legacy"), create=True) as kb:
         ids = import_legacy(kb, args.file, scenes_dir=args.scenes)
     print(f"imported {len(ids)} example(s) from {args.file}")
     return EXIT_OK
@@ -407,7 +418,7 @@ def cmd_kb_import_legacy(args) -> int:
 def cmd_kb_import(args) -> int:
     from knowledge.textio import import_file
 
-    with _open_kb(args.kb, create=True) as kb:
+    with _open_kb(_writable_kb(args, "import"), create=True) as kb:
         ids = import_file(kb, args.file)
     print(f"imported {len(ids)} example(s) from {args.file}")
     return EXIT_OK

@@ -199,3 +199,9 @@ def test_generate_rejects_an_unknown_family(capsys, tmp_path):
         run.main(["generate", "nope", str(tmp_path)])
     assert exit_info.value.code == 2
     assert "invalid choice" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("argv", [["kb", "remove", "--scene", "bread"], ["kb", "import", "x.toml"], ["kb", "import-legacy", "x.db"]])
+def test_commands_that_change_a_kb_need_an_explicit_one(capsys, argv):
+    code, _, err = cli(capsys, *argv)
+    assert code == 2 and "give --kb FILE" in err and "knowledge/examples" in err
