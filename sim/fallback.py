@@ -127,20 +127,17 @@ def verified_to_dict(verified: VerifiedSolution) -> dict:
         if trial is None:
             data["result"][op] = None
             continue
-        s = trial.candidate.suggestions[op]
+        # The suggestion simulated, as its candidate printed it: the mesh point, the box point, the vector.
+        printed = by_rank[trial.candidate.rank]["suggestions"][op]
         data["result"][op] = {
             "rank": trial.candidate.rank,
-            "point": _vec(s.surface_point),
-            "box_point": _vec(s.point),
-            "vector": _vec(s.vector),
+            "point": printed["surface_point"],
+            "box_point": printed["point"],
+            "vector": printed["vector"],
         }
     if verified.images:
         data["images"] = [str(p) for p in verified.images]
     return data
-
-
-def _vec(values) -> list[float]:
-    return [float(round(float(v), 9)) + 0.0 for v in values]
 
 
 def confirmed_example(verified: VerifiedSolution) -> Example | None:
