@@ -14,7 +14,10 @@ from .errors import (
     SceneFileError,
     TaskFileError,
     UnknownObjectError,
+    BadValueError,
+    FileError,
     UsageError,
+    WeightsFileError,
 )
 from .examples import OPERATIONS, Example, Operation
 from .frames import FACES
@@ -28,6 +31,7 @@ __all__ = [
     "AnalogyError", "Box", "Candidate", "Contacts", "Example", "FACES", "FACE_MAPS", "KnowledgeBaseError",
     "LEGACY", "NAMES", "OPERATIONS", "Operation", "ROTATIONS", "Scene", "SceneFileError", "SceneObject",
     "Solution", "Suggestion", "Task", "TaskFileError", "UnknownObjectError", "UsageError", "Weights",
+    "BadValueError", "FileError", "WeightsFileError",
     "analyse_contacts", "check_task", "load_scene", "load_task", "rank", "score_matrix", "solution_to_dict",
     "solve",
 ]

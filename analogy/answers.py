@@ -13,7 +13,7 @@ Points (scene units, scene frame):
 Vectors (scene frame): ``x, y, z``; an axis ``+x`` / ``-z``; or a face name,
 meaning that face's outward direction (``front`` in a y-up scene is +z).
 
-Every parser raises :class:`~analogy.errors.UsageError` with what was wrong,
+Every parser raises :class:`~analogy.errors.BadValueError` with what was wrong,
 so an interactive prompt can say it and ask again.
 """
 
@@ -24,7 +24,7 @@ import re
 import numpy as np
 
 from .boxes import Box, edge_point, face_point
-from .errors import UsageError
+from .errors import BadValueError
 from .frames import FACE_INDEX, FACES, from_canonical, scene_normals
 
 _AXES = {"x": 0, "y": 1, "z": 2}
@@ -44,11 +44,11 @@ def parse_point(text: str, box: Box, up: str) -> np.ndarray:
     """(3,) scene-frame point from an answer; ``box`` is the target's scene-frame AABB."""
     text = text.strip().lower()
     if not text:
-        raise UsageError("empty answer; type x, y, z, a face like 'top' or 'top 0.5 0.9', an edge like 'front-top', or 'none'")
+        raise BadValueError("empty answer; type x, y, z, a face like 'top' or 'top 0.5 0.9', an edge like 'front-top', or 'none'")
     values = _numbers(text)
     if values is not None:
         if len(values) != 3 or not np.all(np.isfinite(values)):
-            raise UsageError(f"a point needs three finite numbers x, y, z; got {text!r}")
+            raise BadValueError(f"a point needs three finite numbers x, y, z; got {text!r}")
         return np.array(values, dtype=np.float64)
     canonical = box.to_canonical(up)
     words = [p for p in _SPLIT.split(text) if p]
@@ -59,13 +59,13 @@ def parse_point(text: str, box: Box, up: str) -> np.ndarray:
         try:
             return from_canonical(edge_point(canonical, a, b), up)
         except ValueError as exc:
-            raise UsageError(str(exc)) from None
+            raise BadValueError(str(exc)) from None
     _check_faces(head)
     uv = [0.5, 0.5]
     if len(words) > 1:
         coords = _numbers(" ".join(words[1:]))
         if coords is None or len(coords) != 2 or not all(0.0 <= c <= 1.0 for c in coords):
-            raise UsageError(f"face coordinates are two numbers in [0, 1] after the face, like 'top 0.5 0.9'; got {text!r}")
+            raise BadValueError(f"face coordinates are two numbers in [0, 1] after the face, like 'top 0.5 0.9'; got {text!r}")
         uv = coords
     return from_canonical(face_point(canonical, head, uv[0], uv[1]), up)
 
@@ -76,7 +76,7 @@ def parse_vector(text: str, up: str) -> np.ndarray:
     values = _numbers(text)
     if values is not None and values:
         if len(values) != 3 or not np.all(np.isfinite(values)):
-            raise UsageError(f"a vector needs three finite numbers x, y, z; got {text!r}")
+            raise BadValueError(f"a vector needs three finite numbers x, y, z; got {text!r}")
         vector = np.array(values, dtype=np.float64)
     elif re.fullmatch(r"[+-]?[xyz]", text):
         vector = np.zeros(3)
@@ -84,16 +84,16 @@ def parse_vector(text: str, up: str) -> np.ndarray:
     elif text in FACE_INDEX:
         vector = scene_normals(up)[FACE_INDEX[text]]
     else:
-        raise UsageError(f"a vector is x, y, z, an axis like '-z', or a face name ({', '.join(FACES)}); got {text!r}")
+        raise BadValueError(f"a vector is x, y, z, an axis like '-z', or a face name ({', '.join(FACES)}); got {text!r}")
     if not np.any(vector):
-        raise UsageError("the vector is zero; it needs a direction")
+        raise BadValueError("the vector is zero; it needs a direction")
     return vector
 
 
 def _check_faces(*names: str) -> None:
     for name in names:
         if name not in FACE_INDEX:
-            raise UsageError(f"{name!r} is not a face; faces are {', '.join(FACES)}")
+            raise BadValueError(f"{name!r} is not a face; faces are {', '.join(FACES)}")
 
 
 def is_none(text: str) -> bool:

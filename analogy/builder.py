@@ -58,6 +58,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .constants import TOL
 from .errors import AnalogyError, TaskFileError
 from .frames import unit_scale
 from .objwrite import DECIMALS, write_mtl, write_obj
@@ -78,10 +79,8 @@ _SHAPE_KEYS = {
     "cylinder": {"base", "axis", "radius", "height", "segments"},
 }
 
-#: Two faces closer than this (mm, converted to the scene's unit) without
-#: touching look like float noise of a modelling program (the reference
-#: scenes have gaps of 0.0004 mm).
-NEAR_GAP_MM = 0.01
+#: Faces closer than this without touching are float noise (see :data:`analogy.constants.TOL`).
+NEAR_GAP_MM = TOL.near_gap_mm
 #: Tolerance (scene units) for "touching" and "coplanar": half the written precision.
 TOUCH_TOLERANCE = 0.5 * 10.0**-DECIMALS
 

@@ -47,34 +47,21 @@ from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 
-from .errors import UsageError
+from .constants import TOL
+from .errors import BadValueError
 from .frames import CANONICAL_NORMALS, FACES, UNITS, check_unit, to_canonical
 
 if TYPE_CHECKING:
     from .scene import Scene
 
-#: The original tool's ``min_distance = 3`` (analogy.py, add_to_db / solve_scene), in mm.
-DEFAULT_TOLERANCE_MM = 3.0
+#: Re-exported from :data:`analogy.constants.TOL` (the one place they are set and explained).
+DEFAULT_TOLERANCE_MM = TOL.contact_mm
+RESOLUTION = TOL.contact_cells
+COPLANAR = TOL.contact_coplanar
+INWARD_SLACK = TOL.contact_inward
+_RELATIVE_EPS = TOL.contact_relative
 
 METHODS = ("legacy", "exact")
-
-#: Grid cells along the long edge of a side's rectangle (exact method). 56 keeps
-#: a fraction within about 2 % and a 100k-triangle scene well under a second.
-RESOLUTION = 56
-
-#: A closed neighbour blocks only if its material reaches more than this
-#: fraction of the tolerance beyond the side's surface: a neighbour whose face
-#: is coplanar with the side (two walls fused at a corner, bottoms level to
-#: 1e-4 mm as 3D Builder exports them) is not in the way.
-COPLANAR = 0.01
-
-#: An open neighbour (no inside) touches when it crosses the line up to this
-#: fraction of the tolerance *inside* the object (slight interpenetration).
-INWARD_SLACK = 0.1
-
-#: Floor of both margins, relative to the object's coordinates, so that faces
-#: in contact still touch with ``tolerance=0`` despite rounding.
-_RELATIVE_EPS = 1e-9
 
 #: Sample offsets inside a cell, as fractions of the cell (irrational, distinct
 #: per axis), so samples of a regular grid do not sit on a box face's diagonal.
@@ -122,11 +109,11 @@ def analyse_contacts(scene: "Scene", method: str = "exact", tolerance: float | N
     """Blocked sides of every object of ``scene``, ``method`` "exact" or "legacy".
 
     ``tolerance`` is in scene units; None means :func:`default_tolerance` of the
-    scene's unit. Face names follow the scene's up axis. Raises UsageError for
+    scene's unit. Face names follow the scene's up axis. Raises BadValueError for
     an unknown method or a negative / non-finite tolerance.
     """
     if method not in METHODS:
-        raise UsageError(f"unknown contact method {method!r}; methods are {', '.join(METHODS)}")
+        raise BadValueError(f"unknown contact method {method!r}; methods are {', '.join(METHODS)}")
     tol = default_tolerance(scene.unit) if tolerance is None else check_tolerance(tolerance)
     meshes = [(to_canonical(o.vertices, scene.up), o.faces) for o in scene.objects]
     if method == "legacy":
@@ -137,13 +124,13 @@ def analyse_contacts(scene: "Scene", method: str = "exact", tolerance: float | N
 
 
 def check_tolerance(tolerance) -> float:
-    """Return ``tolerance`` as a float if it is finite and >= 0, else raise UsageError."""
+    """Return ``tolerance`` as a float if it is finite and >= 0, else raise BadValueError."""
     try:
         tol = float(tolerance)
     except (TypeError, ValueError):
-        raise UsageError(f"contact tolerance must be a number of scene units, got {tolerance!r}") from None
+        raise BadValueError(f"contact tolerance must be a number of scene units, got {tolerance!r}") from None
     if not np.isfinite(tol) or tol < 0.0:
-        raise UsageError(f"contact tolerance must be finite and >= 0 scene units, got {tolerance!r}")
+        raise BadValueError(f"contact tolerance must be finite and >= 0 scene units, got {tolerance!r}")
     return tol
 
 
@@ -498,7 +485,7 @@ def exact_contacts(meshes: Sequence[tuple[np.ndarray, np.ndarray]], tolerance: f
     """
     tol = check_tolerance(tolerance)
     if int(resolution) < 1:
-        raise UsageError(f"contact grid resolution must be >= 1 cells, got {resolution!r}")
+        raise BadValueError(f"contact grid resolution must be >= 1 cells, got {resolution!r}")
     pack = _Pack.of([_prepare(v, f) for v, f in meshes])
     n = len(pack.closed)
     levels = np.zeros((n, 6), dtype=np.int64)

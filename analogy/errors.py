@@ -1,8 +1,17 @@
 """Exceptions of the analogy engine.
 
-Every failure a user can cause (a bad file, an unknown name, a malformed
-answer) raises a subclass of :class:`AnalogyError`. The CLI turns these into
-one line ``error: ...`` and exit code 2; anything else is a bug.
+Every failure a user can cause raises a subclass of :class:`AnalogyError`, one
+class per kind of bad input, each carrying where it came from:
+
+- :class:`SceneFileError`, :class:`TaskFileError`, :class:`WeightsFileError`
+  (all :class:`FileError`): a file and, where known, its line;
+- :class:`UnknownObjectError`: a name the scene does not hold, with the valid ones;
+- :class:`KnowledgeBaseError`: a knowledge base file or entry;
+- :class:`BadValueError`: a value out of range or of the wrong kind (library code);
+- :class:`UsageError`: a command-line value (the command line only).
+
+The CLI turns these into one line ``error: ...`` and exit code 2; anything
+else is a bug.
 """
 
 from __future__ import annotations
@@ -45,5 +54,13 @@ class KnowledgeBaseError(AnalogyError):
     """A knowledge base file is unreadable, of an unknown schema, or an entry is missing."""
 
 
-class UsageError(AnalogyError):
-    """A command-line value or an interactive answer is not acceptable."""
+class BadValueError(AnalogyError, ValueError):
+    """A value given to the library is out of range or of the wrong kind (a unit, a face, a stroke)."""
+
+
+class WeightsFileError(FileError):
+    """A scorer weights file (TOML) is missing, malformed or has unknown keys."""
+
+
+class UsageError(BadValueError):
+    """A command-line value is not acceptable (raised by the command line only)."""

@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .errors import UsageError
+from .errors import BadValueError
 
 #: The six faces in the order the original's knowledge base stores them.
 FACES: tuple[str, ...] = ("top", "bottom", "front", "back", "right", "left")
@@ -57,16 +57,16 @@ UNITS: dict[str, float] = {"mm": 0.001, "cm": 0.01, "m": 1.0}
 
 
 def check_up(up: str) -> str:
-    """Return ``up`` if it is ``'y'`` or ``'z'``, else raise UsageError."""
+    """Return ``up`` if it is ``'y'`` or ``'z'``, else raise BadValueError."""
     if up not in UP_AXES:
-        raise UsageError(f"up axis must be 'y' or 'z', got {up!r}")
+        raise BadValueError(f"up axis must be 'y' or 'z', got {up!r}")
     return up
 
 
 def check_unit(unit: str) -> str:
-    """Return ``unit`` if it is ``'mm'``, ``'cm'`` or ``'m'``, else raise UsageError."""
+    """Return ``unit`` if it is ``'mm'``, ``'cm'`` or ``'m'``, else raise BadValueError."""
     if not isinstance(unit, str) or unit not in UNITS:
-        raise UsageError(f"unit must be one of mm, cm, m; got {unit!r}")
+        raise BadValueError(f"unit must be one of mm, cm, m; got {unit!r}")
     return unit
 
 
@@ -101,7 +101,7 @@ def unit_scale(from_unit: str, to_unit: str) -> float:
 
 
 def check_face(name: str) -> str:
-    """Return ``name`` if it is one of FACES, else raise UsageError listing them."""
+    """Return ``name`` if it is one of FACES, else raise BadValueError listing them."""
     if not isinstance(name, str) or name not in FACE_INDEX:
-        raise UsageError(f"unknown face {name!r}; faces are {', '.join(FACES)}")
+        raise BadValueError(f"unknown face {name!r}; faces are {', '.join(FACES)}")
     return name

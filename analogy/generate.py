@@ -73,7 +73,7 @@ import numpy as np
 
 from .builder import ObjectSpec, build_meshes, physics_problems, scene_header
 from .contact import default_tolerance, exact_contacts
-from .errors import AnalogyError, UsageError
+from .errors import AnalogyError, BadValueError
 from .frames import CANONICAL_NORMALS, FACE_INDEX, FACES, canonical_matrix, to_canonical
 from .objwrite import mtl_text, obj_text
 
@@ -650,7 +650,7 @@ def _placement(rng) -> tuple[str, str, int, np.ndarray]:
 def generate_scene(family: str, seed: int, index: int) -> GeneratedScene:
     """Scene ``index`` of ``family`` (one of FAMILIES) for ``seed``, checked, not written.
 
-    Raises UsageError for an unknown family or a negative / non-integer seed or
+    Raises BadValueError for an unknown family or a negative / non-integer seed or
     index; AnalogyError ("generator bug") if a layout failed its own checks.
     """
     family = _check_family(family, allow_all=False)
@@ -691,7 +691,7 @@ def write_scene(scene: GeneratedScene, out_dir) -> Path:
         (out_dir / f"{scene.name}.obj").write_bytes(scene.obj_text().encode("utf-8"))
         (out_dir / f"{scene.name}.mtl").write_bytes(scene.mtl_text().encode("utf-8"))
     except OSError as exc:
-        raise UsageError(f"cannot write scene {scene.name} into {out_dir}: {exc.strerror or exc}") from None
+        raise BadValueError(f"cannot write scene {scene.name} into {out_dir}: {exc.strerror or exc}") from None
     return task
 
 
@@ -702,7 +702,7 @@ def generate(family: str, count: int, seed: int, out_dir, progress=None) -> list
     (``all``: family FAMILIES[i % 6]); existing files of those names are
     replaced, ``out_dir`` is created if missing. Returns the task file paths in
     order. ``progress(done, total)``, if given, is called after each scene.
-    Raises UsageError for an unknown family, a negative or non-integer count or
+    Raises BadValueError for an unknown family, a negative or non-integer count or
     seed, or a folder that cannot be written.
     """
     family = _check_family(family, allow_all=True)
@@ -711,7 +711,7 @@ def generate(family: str, count: int, seed: int, out_dir, progress=None) -> list
     try:
         out_dir.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise UsageError(f"cannot create the output folder {out_dir}: {exc.strerror or exc}") from None
+        raise BadValueError(f"cannot create the output folder {out_dir}: {exc.strerror or exc}") from None
     paths = []
     for i in range(count):
         paths.append(write_scene(generate_scene(family_of(family, i), seed, i), out_dir))
@@ -727,13 +727,13 @@ def generate(family: str, count: int, seed: int, out_dir, progress=None) -> list
 def _check_family(family, allow_all: bool) -> str:
     valid = FAMILIES + ((ALL,) if allow_all else ())
     if family not in valid:
-        raise UsageError(f"unknown scene family {family!r}; families are {', '.join(valid)}")
+        raise BadValueError(f"unknown scene family {family!r}; families are {', '.join(valid)}")
     return family
 
 
 def _check_count(what: str, value) -> int:
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
-        raise UsageError(f"{what} must be an integer >= 0, got {value!r}")
+        raise BadValueError(f"{what} must be an integer >= 0, got {value!r}")
     return int(value)
 
 

@@ -25,7 +25,7 @@ from types import MappingProxyType
 
 import numpy as np
 
-from .errors import UsageError
+from .errors import BadValueError
 from .frames import CANONICAL_NORMALS, FACES
 
 #: The 24 rotation names in the original tool's order (used for tie-breaking).
@@ -62,7 +62,7 @@ def matrix_from_sequence(sequence) -> np.ndarray:
         if letter == "i":
             continue
         if letter not in QUARTER_TURNS:
-            raise UsageError(f"rotation letters are 'x', 'y' or 'i', got {letter!r} in {tuple(sequence)!r}")
+            raise BadValueError(f"rotation letters are 'x', 'y' or 'i', got {letter!r} in {tuple(sequence)!r}")
         matrix = matrix @ QUARTER_TURNS[letter]
     return matrix
 
@@ -98,8 +98,8 @@ _COMPOSE = np.array([[_index_of_matrix(a @ b) for b in ROTATIONS] for a in ROTAT
 _COMPOSE.flags.writeable = False
 
 
-def _usage(value) -> UsageError:
-    return UsageError(f"unknown rotation {value!r}; valid rotations are {', '.join(NAMES)}")
+def _usage(value) -> BadValueError:
+    return BadValueError(f"unknown rotation {value!r}; valid rotations are {', '.join(NAMES)}")
 
 
 def _name_from_text(text: str) -> str:
@@ -116,14 +116,14 @@ def index_of(name_or_sequence) -> int:
 
     Accepts ``'xxxy'``, ``('x', 'x', 'x', 'y')``, the text
     ``"('x', 'x', 'x', 'y')"`` (as the original printed it), ``'i'``,
-    ``('i',)`` and an int 0..23. Raises UsageError listing the valid names
+    ``('i',)`` and an int 0..23. Raises BadValueError listing the valid names
     otherwise.
     """
     value = name_or_sequence
     if isinstance(value, (int, np.integer)) and not isinstance(value, bool):
         if 0 <= value < len(NAMES):
             return int(value)
-        raise UsageError(f"rotation index must be 0..{len(NAMES) - 1}, got {value}")
+        raise BadValueError(f"rotation index must be 0..{len(NAMES) - 1}, got {value}")
     if isinstance(value, str):
         name = _name_from_text(value)
     elif isinstance(value, (tuple, list)) and all(isinstance(v, str) for v in value):

@@ -17,14 +17,14 @@ from pathlib import Path
 import numpy as np
 
 from .boxes import Box
+from .constants import TOL
 from .errors import SceneFileError, UnknownObjectError
 from .frames import check_unit, check_up
 
 log = logging.getLogger(__name__)
 
-#: An object counts as flat when its thinnest extent is below this fraction of
-#: its largest one (a sheet of paper, 0.1 mm of 300 mm, is 3e-4: still solid).
-FLAT_RATIO = 1e-6
+#: An object counts as flat below this thickness ratio (see :data:`analogy.constants.TOL`).
+FLAT_RATIO = TOL.flat_ratio
 
 
 @dataclass(frozen=True, eq=False)

@@ -36,7 +36,8 @@ from types import MappingProxyType
 
 import numpy as np
 
-from .errors import UsageError
+from .constants import DEFAULTS
+from .errors import BadValueError, WeightsFileError
 from .frames import FACES
 from .rotations import FACE_MAPS, NAMES, ROTATIONS, SEQUENCES
 
@@ -48,11 +49,11 @@ _SCALARS = ("base", "collision_exact", "collision_partial", "collision_none", "f
 
 
 def _check_weight(value, what: str) -> float:
-    """``value`` as a finite float, else UsageError naming ``what``."""
+    """``value`` as a finite float, else BadValueError naming ``what``."""
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise UsageError(f"weight {what} must be a number, got {value!r}")
+        raise BadValueError(f"weight {what} must be a number, got {value!r}")
     if not math.isfinite(value):
-        raise UsageError(f"weight {what} must be finite, got {value!r}")
+        raise BadValueError(f"weight {what} must be finite, got {value!r}")
     return float(value)
 
 
@@ -80,7 +81,7 @@ class Weights:
         for name, labels in (("face_match", FACES), ("ratio", RATIO_NAMES)):
             values = tuple(getattr(self, name))
             if len(values) != len(labels):
-                raise UsageError(
+                raise BadValueError(
                     f"weight {name} needs {len(labels)} values ({', '.join(labels)}), got {len(values)}"
                 )
             checked = tuple(_check_weight(v, f"{name}.{label}") for v, label in zip(values, labels))
@@ -113,32 +114,32 @@ def _weights_from_toml(data: dict, where: str) -> Weights:
             fields[key] = _vector_from_toml(value, labels, getattr(LEGACY, key), f"{where}: key {key}")
         else:
             valid = ", ".join(_SCALARS + ("face_match", "ratio"))
-            raise UsageError(f"{where}: unknown key {key!r}; valid keys are {valid}")
+            raise BadValueError(f"{where}: unknown key {key!r}; valid keys are {valid}")
     for key in _SCALARS:
         if key in fields and (isinstance(fields[key], bool) or not isinstance(fields[key], (int, float))):
-            raise UsageError(f"{where}: key {key} must be a number, got {fields[key]!r}")
+            raise BadValueError(f"{where}: key {key} must be a number, got {fields[key]!r}")
     try:
         return Weights(**{**_as_dict(LEGACY), **fields})
-    except UsageError as exc:
-        raise UsageError(f"{where}: {exc}") from None
+    except BadValueError as exc:
+        raise BadValueError(f"{where}: {exc}") from None
 
 
 def _vector_from_toml(value, labels, default, where: str) -> tuple:
     """A list of len(labels) numbers, or a table keyed by labels (missing keep ``default``)."""
     if isinstance(value, list):
         if len(value) != len(labels):
-            raise UsageError(f"{where} needs {len(labels)} numbers ({', '.join(labels)}), got {len(value)}")
+            raise BadValueError(f"{where} needs {len(labels)} numbers ({', '.join(labels)}), got {len(value)}")
         items = list(zip(labels, value))
     elif isinstance(value, dict):
         unknown = sorted(set(value) - set(labels))
         if unknown:
-            raise UsageError(f"{where}: unknown entry {unknown[0]!r}; valid entries are {', '.join(labels)}")
+            raise BadValueError(f"{where}: unknown entry {unknown[0]!r}; valid entries are {', '.join(labels)}")
         items = [(label, value.get(label, d)) for label, d in zip(labels, default)]
     else:
-        raise UsageError(f"{where} must be a list or a table keyed by {', '.join(labels)}, got {value!r}")
+        raise BadValueError(f"{where} must be a list or a table keyed by {', '.join(labels)}, got {value!r}")
     for label, v in items:
         if isinstance(v, bool) or not isinstance(v, (int, float)):
-            raise UsageError(f"{where}.{label} must be a number, got {v!r}")
+            raise BadValueError(f"{where}.{label} must be a number, got {v!r}")
     return tuple(v for _, v in items)
 
 
@@ -154,17 +155,20 @@ def load_weights(path) -> Weights:
     6 numbers in FACES order or a table ``{top = .., bottom = .., ...}``);
     ``ratio`` (a list ``[xy, zy, xz]`` or a table ``{xy = .., zy = .., xz = ..}``).
     Keys left out keep the legacy value. Unknown keys, wrong types and TOML
-    syntax errors raise UsageError naming the file (and the key).
+    syntax errors raise WeightsFileError naming the file (and the key).
     """
     path = Path(path)
     try:
         with path.open("rb") as handle:
             data = tomllib.load(handle)
     except OSError as exc:
-        raise UsageError(f"{path}: cannot read weights file: {exc.strerror or exc}") from None
+        raise WeightsFileError(path, f"cannot read weights file: {exc.strerror or exc}") from None
     except tomllib.TOMLDecodeError as exc:
-        raise UsageError(f"{path}: not valid TOML: {exc}") from None
-    weights = _weights_from_toml(data, str(path))
+        raise WeightsFileError(path, f"not valid TOML: {exc}") from None
+    try:
+        weights = _weights_from_toml(data, "weights")
+    except BadValueError as exc:
+        raise WeightsFileError(path, str(exc)) from None
     log.debug("loaded weights from %s: %s", path, weights)
     return weights
 
@@ -177,7 +181,7 @@ def get_scorer(name_or_path) -> Weights:
         return SCORERS[name_or_path]
     path = Path(name_or_path)
     if not path.is_file():
-        raise UsageError(
+        raise BadValueError(
             f"unknown scorer {str(name_or_path)!r}: give one of {', '.join(SCORERS)} or the path of a TOML weights file"
         )
     return load_weights(path)
@@ -191,11 +195,11 @@ def _check_levels(levels, name: str, rows: bool) -> np.ndarray:
     arr = np.asarray(levels)
     if arr.ndim not in ((2,) if rows else (1, 2)) or arr.shape[-1] != 6:
         expected = "(N, 6)" if rows else "(6,) or (T, 6)"
-        raise UsageError(f"{name} must have shape {expected} (one level per face), got shape {arr.shape}")
+        raise BadValueError(f"{name} must have shape {expected} (one level per face), got shape {arr.shape}")
     if arr.dtype.kind == "f" and np.all(np.isfinite(arr)) and np.all(arr == np.round(arr)):
         arr = arr.astype(np.int64)
     if arr.dtype.kind not in "iu":
-        raise UsageError(f"{name} must be integer contact levels (0 none, 1 partial, 2 full), got dtype {arr.dtype}")
+        raise BadValueError(f"{name} must be integer contact levels (0 none, 1 partial, 2 full), got dtype {arr.dtype}")
     return arr.astype(np.int64, copy=False)
 
 
@@ -203,11 +207,11 @@ def _check_half(half, name: str, shape: tuple) -> np.ndarray:
     """Half sizes as float64 (..., 3), positive and finite, of the given leading shape."""
     arr = np.asarray(half, dtype=np.float64)
     if arr.shape != shape + (3,):
-        raise UsageError(f"{name} must have shape {shape + (3,)}, got shape {arr.shape}")
+        raise BadValueError(f"{name} must have shape {shape + (3,)}, got shape {arr.shape}")
     flat = arr.reshape(-1, 3)
     bad = np.flatnonzero(~(np.isfinite(flat) & (flat > 0)).all(axis=1))
     if bad.size:
-        raise UsageError(f"{name} must be positive and finite; row {bad[0]} is {flat[bad[0]].tolist()}")
+        raise BadValueError(f"{name} must be positive and finite; row {bad[0]} is {flat[bad[0]].tolist()}")
     return arr
 
 
@@ -315,7 +319,7 @@ def score_matrix(target_levels, target_half, example_levels, example_half, weigh
     """
     single, t, ht, e, hs = _check_inputs(target_levels, target_half, example_levels, example_half)
     if not isinstance(weights, Weights):
-        raise UsageError(f"weights must be a Weights, got {type(weights).__name__}")
+        raise BadValueError(f"weights must be a Weights, got {type(weights).__name__}")
     scores = _face_part(t, e, weights)  # (T, 24, N)
     scores -= _ratio_penalty(ht, hs, weights)[:, _AXIS_ORDER_OF]
     scores = scores.transpose(0, 2, 1)  # (T, N, 24)
@@ -395,7 +399,7 @@ class Match:
 
 def _check_top(value, name: str) -> int:
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
-        raise UsageError(f"{name} must be an integer >= 1, got {value!r}")
+        raise BadValueError(f"{name} must be an integer >= 1, got {value!r}")
     return int(value)
 
 
@@ -411,7 +415,7 @@ def _top_stable(values: np.ndarray, k: int) -> np.ndarray:
     return candidates[order[:k]]
 
 
-def rank(scores, top_examples: int = 3, top_rotations: int = 3) -> list[Match]:
+def rank(scores, top_examples: int = DEFAULTS.top_scenes, top_rotations: int = DEFAULTS.top_rotations) -> list[Match]:
     """The best examples and, for each, its best rotations, as the original ranked them.
 
     Per example, rotations are sorted by score descending, ties kept in NAMES
@@ -429,9 +433,9 @@ def rank(scores, top_examples: int = 3, top_rotations: int = 3) -> list[Match]:
     top_rotations = _check_top(top_rotations, "top_rotations")
     scores = np.asarray(scores, dtype=np.float64)
     if scores.ndim != 2 or scores.shape[1] != 24:
-        raise UsageError(f"scores must have shape (N, 24), got shape {scores.shape}")
+        raise BadValueError(f"scores must have shape (N, 24), got shape {scores.shape}")
     if np.isnan(scores).any():
-        raise UsageError("scores contain NaN; cannot rank")
+        raise BadValueError("scores contain NaN; cannot rank")
     if scores.shape[0] == 0:
         return []
     examples = _top_stable(scores.max(axis=1), min(top_examples, scores.shape[0]))

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .boxes import Box
+from .constants import DEFAULTS, TOL
 from .contact import analyse_contacts
 from .examples import OPERATIONS, Example, ExampleList
 from .frames import FACES, half_sizes_to_canonical
@@ -74,11 +75,11 @@ def solve(
     scene: Scene,
     target: str,
     examples,
-    contact_method: str = "exact",
+    contact_method: str = DEFAULTS.contact,
     tolerance: float | None = None,
     weights: Weights = LEGACY,
-    top_examples: int = 3,
-    top_rotations: int = 3,
+    top_examples: int = DEFAULTS.top_scenes,
+    top_rotations: int = DEFAULTS.top_rotations,
 ) -> Solution:
     """Rank ``examples`` for ``target`` and transfer each candidate's operations onto it.
 
@@ -128,8 +129,9 @@ def _transfer_all(example: Example, rotation: int, scene: Scene, obj, box: Box) 
 
 
 def _vec(a) -> list[float]:
-    """JSON-friendly list; -0.0 and float noise below 1e-9 printed as 0.0 for stable output."""
-    arr = np.where(np.abs(np.asarray(a, dtype=np.float64)) < 1e-9, 0.0, np.asarray(a, dtype=np.float64))
+    """JSON-friendly list; -0.0 and float noise below TOL.json_zero printed as 0.0 for stable output."""
+    arr = np.asarray(a, dtype=np.float64)
+    arr = np.where(np.abs(arr) < TOL.json_zero, 0.0, arr)
     return [float(round(x, 9)) for x in arr]
 
 

@@ -16,15 +16,14 @@ import numpy as np
 
 from .answers import is_none, parse_point, parse_vector
 from .contact import Contacts
-from .errors import AnalogyError, UsageError
+from .errors import AnalogyError, BadValueError
+from .constants import TOL
 from .examples import OPERATIONS, Example, Operation, example_of
 from .frames import FACES, unit_scale
 from .scene import Scene
 
 LEVEL_WORDS = {0: "free", 1: "partial", 2: "full"}
 
-#: A taught point may sit this far (in mm) off the target's box surface, or 2 % of the box diagonal if larger.
-POINT_TOLERANCE_MM = 3.0
 
 
 def blocked_summary(levels) -> str:
@@ -51,7 +50,7 @@ def pick_object(answer: str, scene: Scene) -> str:
         number = int(answer)
         if 1 <= number <= len(scene.objects):
             return scene.objects[number - 1].name
-        raise UsageError(f"there is no object number {number}; choose 1 to {len(scene.objects)}")
+        raise BadValueError(f"there is no object number {number}; choose 1 to {len(scene.objects)}")
     return scene.object(answer).name
 
 
@@ -63,17 +62,17 @@ def ask_until_valid(ask, say, prompt: str, parse, strict: bool):
             return parse(answer)
         except AnalogyError as exc:
             if strict:
-                raise UsageError(f"{prompt.strip()} {answer.strip()!r}: {exc}") from None
+                raise BadValueError(f"{prompt.strip()} {answer.strip()!r}: {exc}") from None
             say(f"  {exc}")
 
 
 def check_point_near(point, scene: Scene, target: str) -> np.ndarray:
     """Return ``point`` if it lies on (or within tolerance of) the target's box surface."""
     box = scene.object(target).box
-    tolerance = max(POINT_TOLERANCE_MM * unit_scale("mm", scene.unit), 0.02 * float(np.linalg.norm(box.size)))
+    tolerance = max(TOL.teach_point_mm * unit_scale("mm", scene.unit), TOL.teach_point_relative * float(np.linalg.norm(box.size)))
     distance = float(box.distance_to_surface(point)[0])
     if distance > tolerance:
-        raise UsageError(
+        raise BadValueError(
             f"that point is {distance:.1f} {scene.unit} from {target}'s surface (at most {tolerance:.1f}); "
             "give a point on the target, e.g. 'top' or 'front 0.5 0.8'"
         )
@@ -132,7 +131,7 @@ def _yes_no(answer: str) -> bool:
         return True
     if word in ("n", "no"):
         return False
-    raise UsageError("answer y or n")
+    raise BadValueError("answer y or n")
 
 
 def example_summary(example: Example) -> str:

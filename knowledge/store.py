@@ -34,7 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
-from analogy.errors import KnowledgeBaseError, UsageError
+from analogy.errors import KnowledgeBaseError, BadValueError
 from analogy.examples import OPERATIONS, ORIGINS, Example, Operation
 from analogy.frames import FACES, UNITS, UP_AXES
 
@@ -429,7 +429,7 @@ class KnowledgeBase:
         """
         ids = [int(i) for i in ids]
         if not ids and scene is None:
-            raise UsageError("nothing to remove: give example ids or a scene name")
+            raise BadValueError("nothing to remove: give example ids or a scene name")
         with self.transaction() as conn:
             for example_id in ids:
                 if conn.execute("SELECT 1 FROM examples WHERE id = ?", (example_id,)).fetchone() is None:
@@ -466,7 +466,7 @@ class KnowledgeBase:
         base; needs no other connection open on the file.
         """
         if mode not in ("wal", "delete"):
-            raise UsageError(f"journal mode must be 'wal' or 'delete', got {mode!r}")
+            raise BadValueError(f"journal mode must be 'wal' or 'delete', got {mode!r}")
         self.set_meta("journal_mode", mode)
         self._apply_journal_mode(mode)
 

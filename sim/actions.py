@@ -38,7 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from analogy.examples import OPERATIONS
-from analogy.errors import UsageError
+from analogy.errors import BadValueError
 
 from . import geometry
 from ._bullet import p
@@ -84,15 +84,15 @@ class Effector:
 
 
 def check_suggestion(op, point, vector) -> tuple[str, np.ndarray, np.ndarray]:
-    """Validate the types of a suggestion: UsageError for an unknown op or malformed arrays."""
+    """Validate the types of a suggestion: BadValueError for an unknown op or malformed arrays."""
     if op not in OPERATIONS:
-        raise UsageError(f"unknown operation {op!r}; operations are {', '.join(OPERATIONS)}")
+        raise BadValueError(f"unknown operation {op!r}; operations are {', '.join(OPERATIONS)}")
     arrays = []
     for name, value in (("point", point), ("vector", vector)):
         try:
             array = np.asarray(value, dtype=np.float64).reshape(3)
         except (TypeError, ValueError):
-            raise UsageError(f"the {name} must be 3 numbers (x, y, z), got {value!r}") from None
+            raise BadValueError(f"the {name} must be 3 numbers (x, y, z), got {value!r}") from None
         arrays.append(array)
     return op, arrays[0], arrays[1]
 

@@ -18,7 +18,7 @@ shipped one, :func:`knowledge.default.ensure_default_kb`):
                   own examples, and those of any suite scene of the same name
                   or content (a renamed copy), are left out. Examples of scenes
                   outside the suite are not used. Every suite scene needs an
-                  example (UsageError naming those without).
+                  example (BadValueError naming those without).
 ``single``        only the examples whose scene name is ``single`` (the
                   dissertation's "taught on one scene" column), for every scene
                   of the suite (the named scene itself included, if present).
@@ -68,7 +68,7 @@ import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
-from analogy.errors import AnalogyError, UsageError
+from analogy.errors import AnalogyError, BadValueError
 from analogy.examples import OPERATIONS
 
 # The records and the report functions lived here: importable from here too (__all__).
@@ -89,7 +89,7 @@ def collect_suite(paths) -> list[Path]:
     Each path is a task file (.toml), a scene file (the task file beside it,
     same stem, is used) or a folder (every ``*.toml`` in it with a ``[task]``
     target, sorted by name; one that does not parse is kept, to show as an
-    error row). Raises UsageError for a missing path, a scene without a task
+    error row). Raises BadValueError for a missing path, a scene without a task
     file, or a suite without any task file.
     """
     from analogy.task import task_path_for
@@ -102,22 +102,22 @@ def collect_suite(paths) -> list[Path]:
         if path.is_dir():
             inside = sorted((p for p in path.glob("*.toml") if p.is_file() and _has_target(p)), key=lambda p: p.name)
             if not inside:
-                raise UsageError(f"no task files with a [task] target in folder {path}")
+                raise BadValueError(f"no task files with a [task] target in folder {path}")
             found += inside
         elif not path.exists():
-            raise UsageError(f"no such scene, task file or folder: {path}")
+            raise BadValueError(f"no such scene, task file or folder: {path}")
         elif path.suffix.lower() == ".toml":
             found.append(path)
         else:
             beside = task_path_for(path)
             if not beside.is_file():
-                raise UsageError(
+                raise BadValueError(
                     f"{path} has no task file beside it ({beside.name}); evaluation needs a task with a target "
                     "and faces to expose"
                 )
             found.append(beside)
     if not found:
-        raise UsageError("the suite is empty: give scene files, task files or folders of them")
+        raise BadValueError("the suite is empty: give scene files, task files or folders of them")
     seen, unique = set(), []
     for path in found:
         key = path.resolve()
@@ -182,12 +182,12 @@ def leave_one_out(identities, examples) -> list[tuple[int, ...] | None]:
     A scene's knowledge is every example of another suite scene (matched by
     name or content, :func:`example_matches`), minus every example matching the
     scene itself or any suite scene of the same name or content. Raises
-    UsageError naming the suite scenes without any example.
+    BadValueError naming the suite scenes without any example.
     """
     known = [i for i in identities if i is not None]
     missing = sorted({name for name, sha in known if not any(example_matches(e, name, sha) for e in examples)})
     if missing:
-        raise UsageError(
+        raise BadValueError(
             f"leave-one-out needs a taught example of every scene of the suite; the knowledge base has none for: "
             f"{', '.join(missing)} (teach them with: analogy teach SCENE --kb FILE, or use --kb / --single)"
         )
@@ -385,7 +385,7 @@ def evaluate(
     progress     progress(done, total) after each scene; may raise KeyboardInterrupt to stop
     top_scenes, top_rotations, contact, tolerance, scorer: as for ``solve``
 
-    Raises UsageError for bad arguments, a missing knowledge base, leave-one-out
+    Raises BadValueError for bad arguments, a missing knowledge base, leave-one-out
     without examples of some scenes, a missing optional dependency (dask).
     """
     from .fallback import check_ops
@@ -430,9 +430,9 @@ def _settings(verify, ops, top_scenes, top_rotations, contact, tolerance, scorer
     ops = check_ops(list(ops))
     for name, value in (("top_scenes", top_scenes), ("top_rotations", top_rotations)):
         if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-            raise UsageError(f"{name} must be a whole number >= 1, got {value!r}")
+            raise BadValueError(f"{name} must be a whole number >= 1, got {value!r}")
     if contact not in ("exact", "legacy"):
-        raise UsageError(f"contact must be exact or legacy, got {contact!r}")
+        raise BadValueError(f"contact must be exact or legacy, got {contact!r}")
     from analogy.scoring import get_scorer
 
     get_scorer(scorer)  # fail now, not in every job
@@ -441,27 +441,27 @@ def _settings(verify, ops, top_scenes, top_rotations, contact, tolerance, scorer
 
 def _check_mode(mode: str, single) -> str:
     if mode not in MODES:
-        raise UsageError(f"mode must be one of {', '.join(MODES)}, got {mode!r}")
+        raise BadValueError(f"mode must be one of {', '.join(MODES)}, got {mode!r}")
     if (mode == "single") != (single is not None):
-        raise UsageError("mode 'single' needs the scene name (--single SCENE), and only it takes one")
+        raise BadValueError("mode 'single' needs the scene name (--single SCENE), and only it takes one")
     return mode
 
 
 def _check_executor(executor: str, scheduler) -> str:
     if executor not in EXECUTORS:
-        raise UsageError(f"executor must be one of {', '.join(EXECUTORS)}, got {executor!r}")
+        raise BadValueError(f"executor must be one of {', '.join(EXECUTORS)}, got {executor!r}")
     if executor == "dask":
         if scheduler is None:
-            raise UsageError("--executor dask needs --scheduler ADDRESS (e.g. tcp://127.0.0.1:8786)")
+            raise BadValueError("--executor dask needs --scheduler ADDRESS (e.g. tcp://127.0.0.1:8786)")
         _import_distributed()
     elif scheduler is not None:
-        raise UsageError("--scheduler is for --executor dask")
+        raise BadValueError("--scheduler is for --executor dask")
     return executor
 
 
 def _check_workers(workers) -> int:
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-        raise UsageError(f"workers must be a whole number >= 1, got {workers!r}")
+        raise BadValueError(f"workers must be a whole number >= 1, got {workers!r}")
     return workers
 
 
@@ -482,7 +482,7 @@ def _jobs(paths, examples, mode, single, kb_file):
         chosen = [e for e in examples if e.scene == single]
         if not chosen:
             scenes = ", ".join(sorted({e.scene for e in examples})) or "(none)"
-            raise UsageError(f"no examples of scene {single!r} in {kb_file}; its scenes: {scenes}")
+            raise BadValueError(f"no examples of scene {single!r} in {kb_file}; its scenes: {scenes}")
         return [SceneJob(i, str(p)) for i, p in enumerate(paths)], chosen
     keep = leave_one_out([_identity(p) for p in paths], examples)
     return [SceneJob(i, str(p), k if k is not None else ()) for i, (p, k) in enumerate(zip(paths, keep))], examples
@@ -538,7 +538,7 @@ def _import_distributed():
     try:
         import distributed
     except ImportError:
-        raise UsageError(
+        raise BadValueError(
             "--executor dask needs dask and distributed, which are not installed: pip install 'dask[distributed]' "
             "(or analogy[dask])"
         ) from None
@@ -552,7 +552,7 @@ def _run_dask(jobs, knowledge, settings, scheduler, collect) -> None:
     try:
         client = distributed.Client(scheduler, set_as_default=False) if own else scheduler
     except (OSError, ValueError, TimeoutError) as exc:
-        raise UsageError(f"cannot reach the Dask scheduler {scheduler}: {exc}") from None
+        raise BadValueError(f"cannot reach the Dask scheduler {scheduler}: {exc}") from None
     futures = []
     try:
         shared = client.scatter(knowledge, broadcast=True)

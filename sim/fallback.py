@@ -46,13 +46,13 @@ class VerifiedSolution:
 
 
 def check_ops(ops) -> tuple[str, ...]:
-    """Operation names in OPERATIONS order; UsageError for an unknown one."""
-    from analogy.errors import UsageError
+    """Operation names in OPERATIONS order; BadValueError for an unknown one."""
+    from analogy.errors import BadValueError
 
     wanted = [op.strip() for op in ops if op.strip()]
     unknown = [op for op in wanted if op not in OPERATIONS]
     if unknown or not wanted:
-        raise UsageError(f"operations are {', '.join(OPERATIONS)}; got {', '.join(wanted) or 'none'}")
+        raise BadValueError(f"operations are {', '.join(OPERATIONS)}; got {', '.join(wanted) or 'none'}")
     return tuple(op for op in OPERATIONS if op in wanted)
 
 

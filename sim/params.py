@@ -13,7 +13,7 @@ overrides, e.g. from the command line; ``None`` overrides are ignored) and
 ``with_overrides(**overrides)``. Keys of [actions] and [check] may also be
 written in [physics]; the specific table wins. Unknown keys or bad values in a
 task file raise TaskFileError naming the key; bad keyword overrides raise
-UsageError.
+BadValueError.
 
 A task file may say::
 
@@ -35,7 +35,7 @@ import dataclasses
 import math
 from dataclasses import dataclass, fields
 
-from analogy.errors import TaskFileError, UsageError
+from analogy.errors import TaskFileError, BadValueError
 
 STATIC_SHAPES = ("auto", "mesh")
 
@@ -156,7 +156,7 @@ class PhysicsParams:
         return params.with_overrides(**overrides)
 
     def with_overrides(self, **overrides) -> "PhysicsParams":
-        """A copy with the given fields replaced (None values ignored); UsageError on bad ones."""
+        """A copy with the given fields replaced (None values ignored); BadValueError on bad ones."""
         return _override(self, overrides)
 
 
@@ -271,7 +271,7 @@ class ActionParams:
         return _from_tables(cls, task, "actions", overrides)
 
     def with_overrides(self, **overrides) -> "ActionParams":
-        """A copy with the given fields replaced (None values ignored); UsageError on bad ones."""
+        """A copy with the given fields replaced (None values ignored); BadValueError on bad ones."""
         return _override(self, overrides)
 
 
@@ -314,7 +314,7 @@ class CheckParams:
         return _from_tables(cls, task, "check", overrides)
 
     def with_overrides(self, **overrides) -> "CheckParams":
-        """A copy with the given fields replaced (None values ignored); UsageError on bad ones."""
+        """A copy with the given fields replaced (None values ignored); BadValueError on bad ones."""
         return _override(self, overrides)
 
 
@@ -418,18 +418,18 @@ def _override(params, overrides: dict):
         if value is None:
             continue
         if name not in {f.name for f in fields(cls)}:
-            raise UsageError(f"{cls.__name__} has no parameter {name!r}; parameters: {', '.join(_names(cls))}")
+            raise BadValueError(f"{cls.__name__} has no parameter {name!r}; parameters: {', '.join(_names(cls))}")
         if name == "objects":
             changes[name] = tuple(value)
             continue
         conv, message = _check_type(cls, name, value)
         if message:
-            raise UsageError(message)
+            raise BadValueError(message)
         changes[name] = conv
     result = dataclasses.replace(params, **changes)
     message = result.validate()
     if message:
-        raise UsageError(message)
+        raise BadValueError(message)
     return result
 
 

@@ -12,7 +12,7 @@ import csv
 import io
 from pathlib import Path
 
-from analogy.errors import UsageError
+from analogy.errors import BadValueError
 
 from .results import Evaluation, OpResult, SceneResult
 from .stats import Rate
@@ -181,16 +181,16 @@ def _text_rates(rates: dict, indent: str) -> list[str]:
 
 
 def check_plotting(verify: bool = True) -> None:
-    """Raise UsageError unless a plot can be made: ``verify`` is set and matplotlib imports.
+    """Raise BadValueError unless a plot can be made: ``verify`` is set and matplotlib imports.
 
     Call it before a long evaluation whose plot is asked for.
     """
     if not verify:
-        raise UsageError("a plot of success rates needs a verified evaluation (--verify)")
+        raise BadValueError("a plot of success rates needs a verified evaluation (--verify)")
     try:
         import matplotlib  # noqa: F401
     except ImportError:
-        raise UsageError(
+        raise BadValueError(
             "plotting needs matplotlib, which is not installed: pip install matplotlib (or analogy[plot])"
         ) from None
 
@@ -199,7 +199,7 @@ def plot_rates(evaluations, path) -> Path:
     """PNG of success rates by operation (and overall): per evaluation (mode) a top-1 and a fallback bar,
     with 95 % Wilson intervals as error bars. Needs matplotlib (Agg backend, no display).
 
-    Raises UsageError if matplotlib is missing or an evaluation was not verified.
+    Raises BadValueError if matplotlib is missing or an evaluation was not verified.
     """
     evaluations = list(evaluations)
     check_plotting(verify=bool(evaluations) and all(e.verify for e in evaluations))
@@ -234,13 +234,13 @@ def plot_rates(evaluations, path) -> Path:
     try:
         figure.savefig(path, format="png")
     except OSError as exc:
-        raise UsageError(f"cannot write the plot {path}: {exc.strerror or exc}") from None
+        raise BadValueError(f"cannot write the plot {path}: {exc.strerror or exc}") from None
     return path
 
 
 def write_reports(evaluation: Evaluation, json_path=None, csv_path=None, markdown_path=None, plot_path=None,
                   timings: bool = True) -> list[Path]:
-    """Write the requested files (any may be None); returns the paths written. UsageError if one cannot be."""
+    """Write the requested files (any may be None); returns the paths written. BadValueError if one cannot be."""
     written = []
     for path, text in (
         (json_path, evaluation.to_json if json_path else None),
@@ -253,7 +253,7 @@ def write_reports(evaluation: Evaluation, json_path=None, csv_path=None, markdow
         try:
             path.write_text(text(timings), encoding="utf-8", newline="\n")
         except OSError as exc:
-            raise UsageError(f"cannot write {path}: {exc.strerror or exc}") from None
+            raise BadValueError(f"cannot write {path}: {exc.strerror or exc}") from None
         written.append(path)
     if plot_path is not None:
         written.append(evaluation.plot(plot_path))

@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from analogy.errors import UsageError
+from analogy.errors import BadValueError
 from analogy.scene import Scene
 
 from . import actions as _actions
@@ -99,7 +99,7 @@ class Verifier:
         require_goal(task)
         self._own_world = world is None
         if world is not None and (task.target, tuple(task.static)) != (world.task.target, tuple(world.task.static)):
-            raise UsageError("the world was built for another task (target or static objects differ): build a World for this task")
+            raise BadValueError("the world was built for another task (target or static objects differ): build a World for this task")
         self.world = world if world is not None else World(scene, task, physics)
         try:
             self.actions = actions if actions is not None else ActionParams.from_task(task)

@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 
 from analogy.answers import is_none, parse_point, parse_vector
 from analogy.boxes import Box
-from analogy.errors import UsageError
+from analogy.errors import BadValueError
 from analogy.frames import FACE_INDEX, FACES, scene_normals
 
 # A target box in the scene frame: x in [0, 20], y in [0, 40], z in [0, 60].
@@ -116,7 +116,7 @@ def test_face_points_lie_on_the_named_face(face, u, v, up):
 )
 @pytest.mark.parametrize("up", ["y", "z"])
 def test_bad_points(text, phrase, up):
-    with pytest.raises(UsageError) as info:
+    with pytest.raises(BadValueError) as info:
         parse_point(text, BOX, up)
     assert phrase in str(info.value)
 
@@ -160,7 +160,7 @@ def test_face_name_vectors_are_outward_normals(up):
     ],
 )
 def test_bad_vectors(text, phrase):
-    with pytest.raises(UsageError) as info:
+    with pytest.raises(BadValueError) as info:
         parse_vector(text, "y")
     assert phrase in str(info.value)
 

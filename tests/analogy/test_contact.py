@@ -29,7 +29,7 @@ from analogy.contact import (
     side_grid,
     side_members_legacy,
 )
-from analogy.errors import UsageError
+from analogy.errors import BadValueError
 from analogy.frames import FACE_INDEX, FACES, from_canonical
 from analogy.scene import Scene, SceneObject, load_scene
 
@@ -90,19 +90,19 @@ def test_default_tolerance_is_3_mm_in_the_scene_unit():
     assert default_tolerance("mm") == 3.0
     assert default_tolerance("cm") == pytest.approx(0.3, abs=1e-15)
     assert default_tolerance("m") == pytest.approx(0.003, abs=1e-15)
-    with pytest.raises(UsageError, match="mm, cm, m"):
+    with pytest.raises(BadValueError, match="mm, cm, m"):
         default_tolerance("inch")
 
 
 def test_unknown_method_lists_the_methods():
     scene = scene_of(FLOOR)
-    with pytest.raises(UsageError, match="legacy, exact"):
+    with pytest.raises(BadValueError, match="legacy, exact"):
         analyse_contacts(scene, method="triangles")
 
 
 @pytest.mark.parametrize("bad", [-1.0, float("nan"), float("inf"), "three"])
 def test_bad_tolerance_is_a_usage_error(bad):
-    with pytest.raises(UsageError, match="tolerance"):
+    with pytest.raises(BadValueError, match="tolerance"):
         analyse_contacts(scene_of(FLOOR), tolerance=bad)
 
 
@@ -130,7 +130,7 @@ def test_array_level_functions_match_analyse_contacts():
         levels, fractions = function(meshes, 3.0)
         c = analyse_contacts(scene, method=method)
         assert np.array_equal(levels, c.levels) and np.array_equal(fractions, c.fractions)
-    with pytest.raises(UsageError, match="resolution"):
+    with pytest.raises(BadValueError, match="resolution"):
         exact_contacts(meshes, 3.0, resolution=0)
 
 

@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from analogy.errors import UsageError
+from analogy.errors import BadValueError
 from analogy.frames import (
     CANONICAL_NORMALS,
     FACE_INDEX,
@@ -141,24 +141,24 @@ def test_unit_scale(a, b, factor):
 
 @pytest.mark.parametrize("bad", ["inch", "MM", "", None, ["mm"], {"mm": 1}])
 def test_bad_unit(bad):
-    # Regression: unhashable values raised TypeError instead of UsageError.
-    with pytest.raises(UsageError, match="unit must be one of mm, cm, m"):
+    # Regression: unhashable values raised TypeError instead of BadValueError.
+    with pytest.raises(BadValueError, match="unit must be one of mm, cm, m"):
         check_unit(bad)
-    with pytest.raises(UsageError):
+    with pytest.raises(BadValueError):
         unit_scale(bad, "mm")
 
 
 @pytest.mark.parametrize("bad", ["x", "Y", "", None, ["y"]])
 def test_bad_up(bad):
-    with pytest.raises(UsageError, match="up axis must be 'y' or 'z'"):
+    with pytest.raises(BadValueError, match="up axis must be 'y' or 'z'"):
         check_up(bad)
-    with pytest.raises(UsageError):
+    with pytest.raises(BadValueError):
         to_canonical([1, 0, 0], bad)
 
 
 @pytest.mark.parametrize("bad", ["Top", "side", "", None, ["top"]])
 def test_bad_face(bad):
-    with pytest.raises(UsageError, match="faces are top, bottom, front, back, right, left"):
+    with pytest.raises(BadValueError, match="faces are top, bottom, front, back, right, left"):
         check_face(bad)
 
 

@@ -11,7 +11,7 @@ import pytest
 
 from analogy.builder import build_scene, load_description, physics_problems
 from analogy.contact import analyse_contacts
-from analogy.errors import UsageError
+from analogy.errors import BadValueError
 from analogy.frames import FACE_INDEX, FACES, UNITS, to_canonical, unit_scale
 from analogy.generate import (
     ALL,
@@ -287,14 +287,14 @@ def test_turning_moves_the_goal_with_the_target():
     ],
 )
 def test_bad_arguments_raise_usage_errors(tmp_path, args, match):
-    with pytest.raises(UsageError, match=match):
+    with pytest.raises(BadValueError, match=match):
         generate(*args, tmp_path)
 
 
 def test_an_output_folder_that_is_a_file_is_a_usage_error(tmp_path):
     blocker = tmp_path / "file"
     blocker.write_text("x", encoding="utf-8")
-    with pytest.raises(UsageError, match="cannot create the output folder"):
+    with pytest.raises(BadValueError, match="cannot create the output folder"):
         generate("box-corner", 1, 0, blocker)
 
 
@@ -304,5 +304,5 @@ def test_count_zero_writes_nothing(tmp_path):
 
 
 def test_generate_scene_refuses_all():
-    with pytest.raises(UsageError, match="unknown scene family 'all'"):
+    with pytest.raises(BadValueError, match="unknown scene family 'all'"):
         generate_scene(ALL, 0, 0)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from analogy.errors import UsageError
+from analogy.errors import BadValueError
 from analogy.frames import CANONICAL_NORMALS, FACES, OPPOSITE
 from analogy.rotations import (
     FACE_MAPS,
@@ -162,17 +162,17 @@ def test_index_of_round_trips_every_name():
 
 @pytest.mark.parametrize("bad", ["z", "xxxx", "", "xz", ("x", 1), 24, -1, True, 1.0, None])
 def test_index_of_rejects_unknown(bad):
-    with pytest.raises(UsageError, match="valid rotations are i, x, y|rotation index must be"):
+    with pytest.raises(BadValueError, match="valid rotations are i, x, y|rotation index must be"):
         index_of(bad)
 
 
 def test_unknown_name_lists_valid_names():
-    with pytest.raises(UsageError) as info:
+    with pytest.raises(BadValueError) as info:
         index_of("xxxx")
     message = str(info.value)
     assert "'xxxx'" in message and all(name in message for name in NAMES)
 
 
 def test_matrix_from_sequence_rejects_other_letters():
-    with pytest.raises(UsageError, match="'z'"):
+    with pytest.raises(BadValueError, match="'z'"):
         matrix_from_sequence("xz")

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 import trimesh
 
-from analogy.errors import AnalogyError, SceneFileError, UnknownObjectError, UsageError
+from analogy.errors import AnalogyError, SceneFileError, UnknownObjectError, BadValueError
 from analogy.scene import Scene, SceneObject, check_object, file_sha256, load_scene
 
 from .test_objfile import cube_lines
@@ -69,7 +69,7 @@ def test_scene_object_box_and_triangles(tmp_path):
 
 @pytest.mark.parametrize("kwargs, phrase", [({"unit": "inch"}, "unit must be"), ({"up": "x"}, "up axis must be")])
 def test_bad_unit_or_up(tmp_path, kwargs, phrase):
-    with pytest.raises(UsageError, match=phrase):
+    with pytest.raises(BadValueError, match=phrase):
         load_scene(two_cube_obj(tmp_path), **kwargs)
 
 

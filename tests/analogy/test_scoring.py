@@ -10,7 +10,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from analogy.errors import AnalogyError, UsageError
+from analogy.errors import AnalogyError, BadValueError, WeightsFileError
 from analogy.rotations import index_of
 from analogy.scoring import (
     LEGACY,
@@ -79,7 +79,7 @@ def test_weights_normalise_to_float_tuples():
     ],
 )
 def test_weights_reject_bad_values(kwargs, match):
-    with pytest.raises(UsageError, match=match):
+    with pytest.raises(BadValueError, match=match):
         Weights(**kwargs)
 
 
@@ -134,13 +134,13 @@ def test_load_weights_empty_file_is_legacy(tmp_path):
 )
 def test_load_weights_errors_name_file_and_key(tmp_path, text, match):
     path = _write(tmp_path, text)
-    with pytest.raises(UsageError, match=match) as info:
+    with pytest.raises(WeightsFileError, match=match) as info:
         load_weights(path)
     assert str(path) in str(info.value)
 
 
 def test_load_weights_missing_file(tmp_path):
-    with pytest.raises(UsageError, match="cannot read weights file"):
+    with pytest.raises(WeightsFileError, match="cannot read weights file"):
         load_weights(tmp_path / "absent.toml")
 
 
@@ -148,7 +148,7 @@ def test_get_scorer(tmp_path):
     assert get_scorer("legacy") is LEGACY
     path = _write(tmp_path, "base = 3.0\n")
     assert get_scorer(path).base == 3.0 and get_scorer(str(path)).base == 3.0
-    with pytest.raises(UsageError, match="unknown scorer 'fancy'.*legacy"):
+    with pytest.raises(BadValueError, match="unknown scorer 'fancy'.*legacy"):
         get_scorer("fancy")
 
 
@@ -349,18 +349,18 @@ def test_permutation_swaps_examples():
 
 @pytest.mark.parametrize("top", [0, -1, True, 1.5, "3"])
 def test_rank_validates_top(top):
-    with pytest.raises(UsageError, match="must be an integer >= 1"):
+    with pytest.raises(BadValueError, match="must be an integer >= 1"):
         rank(np.zeros((2, 24)), top_examples=top)
-    with pytest.raises(UsageError, match="must be an integer >= 1"):
+    with pytest.raises(BadValueError, match="must be an integer >= 1"):
         rank(np.zeros((2, 24)), top_rotations=top)
 
 
 def test_rank_validates_scores():
-    with pytest.raises(UsageError, match=r"shape \(N, 24\)"):
+    with pytest.raises(BadValueError, match=r"shape \(N, 24\)"):
         rank(np.zeros((2, 23)))
     bad = np.zeros((2, 24))
     bad[1, 3] = np.nan
-    with pytest.raises(UsageError, match="NaN"):
+    with pytest.raises(BadValueError, match="NaN"):
         rank(bad)
 
 
@@ -377,9 +377,9 @@ def test_rank_validates_scores():
     ],
 )
 def test_score_matrix_validates_inputs(args, match):
-    with pytest.raises(UsageError, match=match):
+    with pytest.raises(BadValueError, match=match):
         score_matrix(*args)
-    assert issubclass(UsageError, AnalogyError)
+    assert issubclass(BadValueError, AnalogyError)
 
 
 def test_float_levels_that_are_integers_are_accepted():

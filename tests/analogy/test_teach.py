@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from analogy.contact import analyse_contacts
-from analogy.errors import UnknownObjectError, UsageError
+from analogy.errors import UnknownObjectError, BadValueError
 from analogy.scene import load_scene
 from analogy.teach import pick_object, teach_dialogue
 from tests.conftest import SCENES
@@ -70,7 +70,7 @@ def test_bad_answers_are_explained_and_asked_again(shelf):
 def test_strict_mode_raises_on_the_first_bad_answer(shelf):
     scene, contacts = shelf
     ask, _ = scripted(["3", "up the wall"])
-    with pytest.raises(UsageError, match="push point"):
+    with pytest.raises(BadValueError, match="push point"):
         teach_dialogue(scene, contacts, ask, lambda _t: None, strict=True)
 
 
@@ -93,5 +93,5 @@ def test_pick_object_by_number_or_name(shelf):
     assert pick_object("Object.4", scene) == "Object.4"
     with pytest.raises(UnknownObjectError, match="valid names"):
         pick_object("Object.99", scene)
-    with pytest.raises(UsageError, match="no object number 0"):
+    with pytest.raises(BadValueError, match="no object number 0"):
         pick_object("0", scene)

@@ -12,7 +12,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from .kb_strategies import assert_same_example, examples, make_example
 
-from analogy.errors import AnalogyError, KnowledgeBaseError, UsageError
+from analogy.errors import AnalogyError, KnowledgeBaseError, BadValueError
 from analogy.examples import OPERATIONS, Operation
 from knowledge import store
 from knowledge.store import APPLICATION_ID, SCHEMA_VERSION, KnowledgeBase, split_statements
@@ -383,9 +383,9 @@ def test_remove_unknown_id_removes_nothing(kb):
 
 
 def test_remove_nothing_is_a_usage_error(kb):
-    with pytest.raises(UsageError):
+    with pytest.raises(BadValueError):
         kb.remove()
-    assert issubclass(UsageError, AnalogyError)
+    assert issubclass(BadValueError, AnalogyError)
 
 
 def test_meta(kb):
@@ -399,7 +399,7 @@ def test_journal_mode_choice_is_kept(tmp_path):
     path = tmp_path / "kb.db"
     with KnowledgeBase.open(path) as kb:
         kb.set_journal_mode("delete")
-        with pytest.raises(UsageError):
+        with pytest.raises(BadValueError):
             kb.set_journal_mode("memory")
     with KnowledgeBase.open(path) as kb:
         kb.add(make_example())

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from analogy.errors import UsageError
+from analogy.errors import BadValueError
 from sim import Verifier
 
 from .conftest import box, cylinder, floor, make
@@ -138,7 +138,7 @@ def test_the_way_in_from_above_is_free(lipped):
     "op, point, vector", [("poke", [0, 0, 0], [1, 0, 0]), ("push", [0, 0], [1, 0, 0]), ("push", [0, 0, 0], "x")]
 )
 def test_malformed_suggestions_are_usage_errors(wall_verifier, op, point, vector):
-    with pytest.raises(UsageError):
+    with pytest.raises(BadValueError):
         wall_verifier.trial(op, point, vector)
 
 

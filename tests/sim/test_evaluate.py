@@ -10,7 +10,7 @@ import shutil
 
 import pytest
 
-from analogy.errors import AnalogyError, UsageError
+from analogy.errors import AnalogyError, BadValueError
 from analogy.generate import FAMILIES, generate
 from analogy.scene import file_sha256
 from knowledge.default import ensure_default_kb
@@ -69,12 +69,12 @@ def test_collect_suite_folders_files_and_scenes(tmp_path):
 
 
 def test_collect_suite_errors(tmp_path):
-    with pytest.raises(UsageError, match="no such scene"):
+    with pytest.raises(BadValueError, match="no such scene"):
         collect_suite([tmp_path / "missing.toml"])
-    with pytest.raises(UsageError, match="no task files"):
+    with pytest.raises(BadValueError, match="no task files"):
         collect_suite([tmp_path])
     shutil.copy(SCENES / "bread.obj", tmp_path / "lonely.obj")
-    with pytest.raises(UsageError, match="lonely.toml"):
+    with pytest.raises(BadValueError, match="lonely.toml"):
         collect_suite([tmp_path / "lonely.obj"])
 
 
@@ -138,7 +138,7 @@ def test_leave_one_out_with_the_copy_in_the_suite(kb_with_copy):
 
 
 def test_leave_one_out_needs_an_example_of_every_scene(generated):
-    with pytest.raises(UsageError, match="none for") as info:
+    with pytest.raises(BadValueError, match="none for") as info:
         evaluate([SCENES / "bread.toml", generated], mode="leave-one-out")
     message = str(info.value)
     for path in sorted(generated.glob("*.toml")):
@@ -163,7 +163,7 @@ def test_single_mode_uses_only_the_named_scene():
     for scene in result.scenes:
         assert scene.knowledge == 1
         assert all(r.top1_source == "books-shelf" for r in scene.ops.values())
-    with pytest.raises(UsageError, match="no examples of scene 'nowhere'.*bread"):
+    with pytest.raises(BadValueError, match="no examples of scene 'nowhere'.*bread"):
         evaluate(FAST_PATHS[:1], mode="single", single="nowhere")
 
 
@@ -179,9 +179,9 @@ def test_without_verify_success_fields_are_null():
     assert all(v["top1"] is None and v["with_fallback"] is None for v in data["summary"].values())
     rows = list(csv.DictReader(io.StringIO(result.to_csv())))
     assert rows and all(r["top1_success"] == "" and r["success_with_fallback"] == "" for r in rows)
-    with pytest.raises(UsageError, match="--verify"):
+    with pytest.raises(BadValueError, match="--verify"):
         result.plot("never.png")
-    with pytest.raises(UsageError, match="--verify"):
+    with pytest.raises(BadValueError, match="--verify"):
         check_plotting(verify=False)
 
 
@@ -325,7 +325,7 @@ def test_plot_without_matplotlib_is_a_usage_error(verified, tmp_path, monkeypatc
     import sys
 
     monkeypatch.setitem(sys.modules, "matplotlib", None)  # import matplotlib now raises ImportError
-    with pytest.raises(UsageError, match="pip install matplotlib"):
+    with pytest.raises(BadValueError, match="pip install matplotlib"):
         verified.plot(tmp_path / "e.png")
 
 
@@ -373,7 +373,7 @@ def test_records_and_reports_are_still_importable_from_sim_evaluate():
     ],
 )
 def test_bad_arguments(kwargs, match):
-    with pytest.raises(UsageError, match=match):
+    with pytest.raises(BadValueError, match=match):
         evaluate(FAST_PATHS[:1], **kwargs)
 
 
@@ -433,5 +433,5 @@ def test_dask_without_distributed_is_a_usage_error(monkeypatch):
     import sys
 
     monkeypatch.setitem(sys.modules, "distributed", None)
-    with pytest.raises(UsageError, match="pip install"):
+    with pytest.raises(BadValueError, match="pip install"):
         evaluate(FAST_PATHS[:1], executor="dask", scheduler="tcp://127.0.0.1:8786")

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from analogy.errors import TaskFileError, UsageError
+from analogy.errors import TaskFileError, BadValueError
 from analogy.task import Task
 from sim.params import ActionParams, CheckParams, ObjectPhysics, PhysicsParams
 
@@ -83,11 +83,11 @@ def test_overrides_replace_fields_ignore_none_and_reject_bad_values():
     params = ActionParams.from_task(_task(actions={"force_n": 30}), stroke_mm=40, force_n=None)
     assert params.stroke_mm == 40.0 and params.force_n == 30.0
     assert params.with_overrides(speed_mm_s=100).speed_mm_s == 100.0
-    with pytest.raises(UsageError, match="no parameter 'speed'"):
+    with pytest.raises(BadValueError, match="no parameter 'speed'"):
         params.with_overrides(speed=100)
-    with pytest.raises(UsageError, match="force_n must be > 0"):
+    with pytest.raises(BadValueError, match="force_n must be > 0"):
         params.with_overrides(force_n=0)
-    with pytest.raises(UsageError, match="must be a number"):
+    with pytest.raises(BadValueError, match="must be a number"):
         CheckParams().with_overrides(fraction="half")
 
 

@@ -8,7 +8,7 @@ import json
 import numpy as np
 import pytest
 
-from analogy.errors import AnalogyError, TaskFileError, UsageError
+from analogy.errors import AnalogyError, TaskFileError, BadValueError
 from sim import GoalAlreadyMetError, NoGoalError, UnstableSceneError, Verifier, World, geometry, verify
 from sim._bullet import p
 
@@ -163,7 +163,7 @@ def test_unstable_scene_raises_before_any_trial():
 def test_a_world_of_another_task_is_refused(wall_box):
     scene, task = wall_box
     with World(scene, task) as world:
-        with pytest.raises(UsageError, match="another task"):
+        with pytest.raises(BadValueError, match="another task"):
             Verifier(scene, dataclasses.replace(task, target="Wall", static=("Floor",)), world=world)
 
 

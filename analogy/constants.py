@@ -1,0 +1,74 @@
+"""Every tolerance and default of the engine, in one place (like trimesh's ``constants.tol``).
+
+Two frozen objects; code reads ``TOL.contact_mm`` or ``DEFAULTS.top_rotations``
+and never writes the number inline; the command line's help prints the values
+from here. Each field says its unit and why it has that value.
+
+Physics parameters (strokes, forces, effector sizes) are not here: they are
+documented, with their sources, in :mod:`sim.params`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Tolerances:
+    """Geometric tolerances of the analogy core.
+
+    contact_mm          two surfaces closer than this touch (mm, converted to the
+                        scene's unit): the original tool's ``min_distance = 3``.
+    contact_coplanar    a closed neighbour blocks a side only if its material reaches
+                        beyond this fraction of the contact tolerance: faces coplanar
+                        with the side (walls fused at a corner, bottoms level to 1e-4 mm
+                        as 3D Builder exports them) are not in the way.
+    contact_inward      an open neighbour (no inside) touches when it crosses the side
+                        up to this fraction of the tolerance inside the object.
+    contact_relative    floor of both margins, relative to the object's coordinates, so
+                        faces in contact still touch with tolerance 0 despite rounding.
+    contact_cells       grid cells along a side's long edge in exact contact analysis:
+                        56 keeps a blocked fraction within about 2 % and a 100k-triangle
+                        scene under a second.
+    flat_ratio          an object is flat (refused) when its thinnest extent is below this
+                        fraction of its largest: a sheet of paper (0.1 of 300 mm, 3e-4) is solid.
+    teach_point_mm      a taught point may lie this far off the target's box surface (mm) ...
+    teach_point_relative ... or this fraction of the box diagonal, if larger.
+    near_gap_mm         built scenes: faces closer than this without touching look like a
+                        modelling program's float noise (the reference scenes have 0.0004 mm).
+    json_zero           numbers below this (scene units, or unitless) are printed as 0.0 in
+                        JSON, so -0.0 and float noise give stable bytes.
+    """
+
+    contact_mm: float = 3.0
+    contact_coplanar: float = 0.01
+    contact_inward: float = 0.1
+    contact_relative: float = 1e-9
+    contact_cells: int = 56
+    flat_ratio: float = 1e-6
+    teach_point_mm: float = 3.0
+    teach_point_relative: float = 0.02
+    near_gap_mm: float = 0.01
+    json_zero: float = 1e-9
+
+
+@dataclass(frozen=True)
+class Defaults:
+    """Defaults of the pipeline's options (every command and the Python API share them).
+
+    top_scenes     source examples kept after scoring (the original's top 3).
+    top_rotations  rotations kept per source example (the original's top 3).
+    contact        contact analysis: ``exact`` on the meshes, or ``legacy`` (the original's rule).
+    scorer         scoring weights: ``legacy`` is Listing A.1 of the dissertation.
+    ops            operations simulated by ``--verify``, in this order.
+    """
+
+    top_scenes: int = 3
+    top_rotations: int = 3
+    contact: str = "exact"
+    scorer: str = "legacy"
+    ops: tuple[str, ...] = ("push", "pull", "spatula")
+
+
+TOL = Tolerances()
+DEFAULTS = Defaults()
