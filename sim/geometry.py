@@ -11,7 +11,10 @@ import logging
 
 import numpy as np
 
+from analogy.transfer import closest_points_on_triangles
+
 log = logging.getLogger(__name__)
+
 
 # --------------------------------------------------------------------------- rotations
 def matrix_from_quaternion(q) -> np.ndarray:
@@ -246,41 +249,6 @@ def winding_numbers(points, triangles) -> np.ndarray:
         + np.einsum("ijk,ijk->ij", c, a) * lb
     )
     return (2.0 * np.arctan2(det, den)).sum(axis=1) / (4.0 * np.pi)
-
-
-def closest_points_on_triangles(point, triangles) -> np.ndarray:
-    """(m, 3) the point of each triangle (m, 3, 3) closest to ``point`` (3,).
-
-    Ericson, Real-Time Collision Detection, 5.1.5: the Voronoi regions of the
-    vertices, then the edges, then the face, vectorised over the triangles.
-    """
-    p = np.asarray(point, dtype=np.float64).reshape(3)
-    tri = np.asarray(triangles, dtype=np.float64)
-    a, b, c = tri[:, 0], tri[:, 1], tri[:, 2]
-    ab, ac = b - a, c - a
-
-    def dot(x, y):
-        return np.einsum("ij,ij->i", x, y)
-
-    ap, bp, cp = p - a, p - b, p - c
-    d1, d2, d3, d4, d5, d6 = dot(ab, ap), dot(ac, ap), dot(ab, bp), dot(ac, bp), dot(ab, cp), dot(ac, cp)
-    vc, vb, va = d1 * d4 - d3 * d2, d5 * d2 - d1 * d6, d3 * d6 - d5 * d4
-    with np.errstate(divide="ignore", invalid="ignore"):
-        on_ab = a + (d1 / (d1 - d3))[:, None] * ab
-        on_ac = a + (d2 / (d2 - d6))[:, None] * ac
-        on_bc = b + ((d4 - d3) / ((d4 - d3) + (d5 - d6)))[:, None] * (c - b)
-        denom = 1.0 / (va + vb + vc)
-        inside = a + (vb * denom)[:, None] * ab + (vc * denom)[:, None] * ac
-    regions = [
-        (d1 <= 0) & (d2 <= 0),
-        (d3 >= 0) & (d4 <= d3),
-        (vc <= 0) & (d1 >= 0) & (d3 <= 0),
-        (d6 >= 0) & (d5 <= d6),
-        (vb <= 0) & (d2 >= 0) & (d6 <= 0),
-        (va <= 0) & ((d4 - d3) >= 0) & ((d5 - d6) >= 0),
-    ]
-    choices = [a, b, on_ab, c, on_ac, on_bc]
-    return np.select([r[:, None] for r in regions], choices, default=inside)
 
 
 def distance_to_surface(points, triangles) -> np.ndarray:
