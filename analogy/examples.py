@@ -8,6 +8,7 @@ canonical frame (y-up, front = +z) that scoring and transfer work in.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -140,3 +141,25 @@ def example_arrays(examples) -> tuple[np.ndarray, np.ndarray]:
     levels = np.stack([e.levels for e in examples])
     halves = np.stack([half_sizes_to_canonical(e.half_size, e.up) for e in examples])
     return levels, halves
+
+
+def example_to_dict(example: Example) -> dict:
+    """The JSON shape of one example (``kb show --json``): its fields, scene frame and units.
+
+    Unknown blocked fractions (NaN, from the original's knowledge) are null.
+    """
+    def numbers(values) -> list:
+        return [None if math.isnan(v) else float(v) for v in np.asarray(values, dtype=np.float64)]
+
+    return {
+        "id": example.id, "scene": example.scene, "target": example.target, "unit": example.unit, "up": example.up,
+        "scene_path": example.scene_path, "scene_sha256": example.scene_sha256,
+        "contact_method": example.contact_method, "origin": example.origin, "origin_detail": example.origin_detail,
+        "center": numbers(example.center), "half_size": numbers(example.half_size),
+        "levels": {f: int(v) for f, v in zip(FACES, example.levels)},
+        "fractions": dict(zip(FACES, numbers(example.fractions))),
+        "operations": {
+            op: None if o is None else {"point": numbers(o.point), "vector": numbers(o.vector)}
+            for op, o in example.operations.items()
+        },
+    }

@@ -23,6 +23,8 @@ left   -x      -x
 
 from __future__ import annotations
 
+from types import MappingProxyType
+
 import numpy as np
 
 from .errors import BadValueError
@@ -43,14 +45,21 @@ OPPOSITE.flags.writeable = False
 
 UP_AXES = ("y", "z")
 
-#: (3, 3) int matrices taking scene-frame vectors to the canonical frame.
-_TO_CANONICAL = {
-    "y": np.eye(3, dtype=np.int64),
-    # z-up: canonical x = x, canonical y (up) = z, canonical z (front) = -y.
-    "z": np.array([[1, 0, 0], [0, 0, 1], [0, -1, 0]], dtype=np.int64),
-}
-for _m in _TO_CANONICAL.values():
+#: (3, 3) int: the two quarter turns every rotation of a cuboid is made of, by -90 degrees
+#: about x (maps +y to -z) and about y (maps +z to -x); :mod:`analogy.rotations` builds the 24 from them.
+QUARTER_TURNS = MappingProxyType(
+    {
+        "x": np.array([[1, 0, 0], [0, 0, 1], [0, -1, 0]], dtype=np.int64),
+        "y": np.array([[0, 0, -1], [0, 1, 0], [1, 0, 0]], dtype=np.int64),
+    }
+)
+for _m in QUARTER_TURNS.values():
     _m.flags.writeable = False
+
+#: (3, 3) int matrices taking scene-frame vectors to the canonical frame. z-up is one
+#: quarter turn about x from y-up: canonical x = x, canonical y (up) = z, canonical z (front) = -y.
+_TO_CANONICAL = MappingProxyType({"y": np.eye(3, dtype=np.int64), "z": QUARTER_TURNS["x"]})
+_TO_CANONICAL["y"].flags.writeable = False
 
 #: Length of one scene unit in metres.
 UNITS: dict[str, float] = {"mm": 0.001, "cm": 0.01, "m": 1.0}

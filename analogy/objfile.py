@@ -30,7 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import SceneFileError
-from .scene import SceneObject
+from .objects import SceneObject
 
 log = logging.getLogger(__name__)
 

@@ -21,12 +21,10 @@ The order of :data:`NAMES` is the original's and breaks ties when ranking.
 
 from __future__ import annotations
 
-from types import MappingProxyType
-
 import numpy as np
 
 from .errors import BadValueError
-from .frames import CANONICAL_NORMALS, FACES
+from .frames import CANONICAL_NORMALS, FACES, QUARTER_TURNS
 
 #: The 24 rotation names in the original tool's order (used for tie-breaking).
 NAMES: tuple[str, ...] = (
@@ -39,17 +37,6 @@ NAMES: tuple[str, ...] = (
 SEQUENCES: tuple[tuple[str, ...], ...] = tuple(tuple(name) for name in NAMES)
 
 _NAME_INDEX: dict[str, int] = {name: i for i, name in enumerate(NAMES)}
-
-#: (3, 3) int: rotation by -90 degrees about x (maps +y to -z) and about y (maps +z to -x).
-QUARTER_TURNS = MappingProxyType(
-    {
-        "x": np.array([[1, 0, 0], [0, 0, 1], [0, -1, 0]], dtype=np.int64),
-        "y": np.array([[0, 0, -1], [0, 1, 0], [1, 0, 0]], dtype=np.int64),
-    }
-)
-for _m in QUARTER_TURNS.values():
-    _m.flags.writeable = False
-
 
 def matrix_from_sequence(sequence) -> np.ndarray:
     """(3, 3) int matrix ``R(s0) @ R(s1) @ ... @ R(sk)`` of a letter sequence.
@@ -149,3 +136,18 @@ def inverse_index(r) -> int:
 def compose_index(a, b) -> int:
     """Index of ``ROTATIONS[a] @ ROTATIONS[b]`` (``b`` applied first, then ``a``)."""
     return int(_COMPOSE[index_of(a), index_of(b)])
+
+
+def glossary() -> list[str]:
+    """One line per rotation name: where the target's top and front faces go.
+
+    A name is a sequence of quarter turns about x and y (``i`` is none), applied
+    last letter first. ``xxxy   top -> front, front -> left`` says that under
+    rotation ``xxxy`` the target's top face plays the taught example's front
+    face and its front plays the example's left (canonical frame, y-up).
+    """
+    lines = []
+    for name in NAMES:
+        faces = face_map_dict(name)
+        lines.append(f"{name:<6} top -> {faces['top']:<6} front -> {faces['front']}")
+    return lines

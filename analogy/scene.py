@@ -16,43 +16,16 @@ from pathlib import Path
 
 import numpy as np
 
-from .boxes import Box
 from .constants import TOL
 from .errors import SceneFileError, UnknownObjectError
 from .frames import check_unit, check_up
+from .objfile import read_obj
+from .objects import SceneObject
 
 log = logging.getLogger(__name__)
 
 #: An object counts as flat below this thickness ratio (see :data:`analogy.constants.TOL`).
 FLAT_RATIO = TOL.flat_ratio
-
-
-@dataclass(frozen=True, eq=False)
-class SceneObject:
-    """One named mesh of a scene.
-
-    vertices : (n, 3) float64, scene units, scene frame
-    faces    : (m, 3) int64, indices into ``vertices``, counter-clockwise seen from outside
-    color    : (r, g, b) in [0, 1] from the MTL ``Kd``, or None
-    line     : line of the file where the object starts (None for non-OBJ formats)
-    """
-
-    name: str
-    vertices: np.ndarray
-    faces: np.ndarray
-    color: tuple[float, float, float] | None = None
-    material: str | None = None
-    line: int | None = None
-
-    @property
-    def box(self) -> Box:
-        """Axis-aligned bounding box in the scene frame."""
-        return Box.from_points(self.vertices)
-
-    @property
-    def triangles(self) -> np.ndarray:
-        """(m, 3, 3) float64 corner coordinates of every face."""
-        return self.vertices[self.faces]
 
 
 @dataclass(frozen=True, eq=False)
@@ -122,8 +95,6 @@ def load_scene(path, unit: str = "mm", up: str = "y") -> Scene:
     if not path.is_file():
         raise SceneFileError(path, "no such file")
     if path.suffix.lower() == ".obj":
-        from .objfile import read_obj
-
         objects = read_obj(path)
     else:
         objects = _read_with_trimesh(path)

@@ -88,16 +88,8 @@ class Weights:
             object.__setattr__(self, name, checked)
 
 
-#: The original tool's weights (dissertation Listing A.1).
-LEGACY = Weights(
-    base=1.0,
-    collision_exact=0.99,
-    collision_partial=0.5,
-    collision_none=0.0,
-    face_match=(0.02, 0.02, 0.01, 0.01, 0.01, 0.01),
-    face_no_match=0.0,
-    ratio=(0.1, 0.1, 0.1),
-)
+#: The original tool's weights (dissertation Listing A.1): the defaults of Weights, stated once there.
+LEGACY = Weights()
 
 #: Scorers known by name (read-only).
 SCORERS = MappingProxyType({"legacy": LEGACY})

@@ -15,10 +15,11 @@ from typing import Callable
 import numpy as np
 
 from .answers import is_none, parse_point, parse_vector
+from .constants import TOL
 from .contact import Contacts
 from .errors import AnalogyError, BadValueError
-from .constants import TOL
 from .examples import OPERATIONS, Example, Operation, example_of
+from .formatting import vector_text
 from .frames import FACES, unit_scale
 from .scene import Scene
 
@@ -138,14 +139,10 @@ def example_summary(example: Example) -> str:
     """A few lines describing an example, for the teach summary and ``kb show``."""
     lines = [
         f"scene {example.scene}  target {example.target}  ({example.unit}, {example.up}-up, contacts: {example.contact_method})",
-        f"  box centre {_fmt(example.center)}  half size {_fmt(example.half_size)}",
+        f"  box centre {vector_text(example.center)}  half size {vector_text(example.half_size)}",
         f"  blocked: {blocked_summary(example.levels)}",
     ]
     for op in OPERATIONS:
         o = example.operations.get(op)
-        lines.append(f"  {op:<8} " + ("none" if o is None else f"point {_fmt(o.point)}  vector {_fmt(o.vector)}"))
+        lines.append(f"  {op:<8} " + ("none" if o is None else f"point {vector_text(o.point)}  vector {vector_text(o.vector)}"))
     return "\n".join(lines)
-
-
-def _fmt(values) -> str:
-    return "(" + ", ".join(f"{v:.4g}" for v in np.asarray(values, dtype=np.float64)) + ")"
