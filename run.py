@@ -39,46 +39,11 @@ def _emit_json(data) -> None:
     sys.stdout.write("\n")
 
 
-def _load(args):
-    """Scene and task for a SCENE argument (an OBJ/... file or its task TOML)."""
-    from analogy.scene import load_scene
-    from analogy.task import check_task, default_task, load_task, task_path_for
+def _problem(args):
+    """The scene and task of a SCENE argument (an OBJ/... file or its task TOML), from the pipeline."""
+    from pipeline import load_problem
 
-    scene_arg = Path(args.scene)
-    if scene_arg.suffix.lower() == ".toml" and args.task is None:
-        args.task = str(scene_arg)
-        task = load_task(scene_arg)
-        scene_path = task.scene_file
-    else:
-        scene_path = scene_arg
-        beside = task_path_for(scene_path)
-        if args.task is not None:
-            task = load_task(args.task)
-        elif beside.is_file():
-            task = load_task(beside)
-        else:
-            task = default_task(scene_path)
-    unit = args.unit or task.unit
-    up = args.up or task.up
-    scene = load_scene(scene_path, unit=unit, up=up)
-    if task.path is not None:
-        check_task(task, scene.names)
-    return scene, task
-
-
-def _contacts(scene, args):
-    from analogy.contact import analyse_contacts
-
-    return analyse_contacts(scene, method=args.contact, tolerance=args.tolerance)
-
-
-def _open_kb(path, create=True):
-    from knowledge.default import ensure_default_kb
-    from knowledge.store import KnowledgeBase
-
-    if path is None:
-        path = ensure_default_kb()
-    return KnowledgeBase.open(path, create=create)
+    return load_problem(args.scene, task=args.task, unit=args.unit, up=args.up)
 
 
 def _ask_terminal(prompt: str) -> str:
@@ -89,18 +54,21 @@ def _say(text: str) -> None:
     print(text)
 
 
-def _target(args, scene, task, contacts):
-    """--target, else the task's target, else ask on a terminal."""
+def _with_target(args, problem, contacts):
+    """The problem with its target: --target, else the task's target, else asked on a terminal."""
     from analogy.teach import ask_until_valid, object_table, pick_object
 
     if args.target:
-        return scene.object(args.target).name
-    if task.target:
-        return task.target
+        return problem.with_target(args.target)
+    if problem.target:
+        return problem
+    scene = problem.scene
     if not sys.stdin.isatty():
         raise UsageError(f"no target: give --target NAME or a task file with [task] target; objects: {', '.join(scene.names)}")
     print(object_table(scene, contacts), file=sys.stderr)
-    return ask_until_valid(_ask_terminal, lambda t: print(t, file=sys.stderr), "Target object (number or name): ", lambda a: pick_object(a, scene), strict=False)
+    name = ask_until_valid(_ask_terminal, lambda t: print(t, file=sys.stderr), "Target object (number or name): ",
+                           lambda a: pick_object(a, scene), strict=False)
+    return problem.with_target(name)
 
 
 class Progress:
@@ -126,57 +94,47 @@ class Progress:
         sys.stderr.flush()
 
 
-def _fmt(values) -> str:
-    return "(" + ", ".join(f"{v:8.2f}" for v in values) + ")"
+def _solve_options(args):
+    from pipeline import SolveOptions
+
+    return SolveOptions(contact=args.contact, tolerance=args.tolerance, scorer=args.scorer,
+                        top_scenes=args.top_scenes, top_rotations=args.top_rotations)
+
+
+def _action_overrides(args) -> tuple[dict, dict]:
+    """(actions, check) overrides from the command line; None values keep the task file's."""
+    actions = {"stroke_mm": args.stroke, "speed_mm_s": args.speed, "force_n": args.force, "hold_s": args.hold}
+    return actions, {"clearance_mm": args.clearance, "fraction": args.fraction}
 
 
 # ---------------------------------------------------------------- commands
 
 
 def cmd_solve(args) -> int:
-    from analogy.scoring import get_scorer
-    from analogy.solve import solution_to_dict, solve
+    from pipeline import solution_to_dict, solve
 
-    scene, task = _load(args)
-    contacts = _contacts(scene, args)
-    target = _target(args, scene, task, contacts)
-    weights = get_scorer(args.scorer)
-    with _open_kb(args.kb, create=False) as kb:
-        solution = solve(
-            scene, target, kb.source(), contact_method=args.contact, tolerance=args.tolerance, weights=weights,
-            top_examples=args.top_scenes, top_rotations=args.top_rotations,
-        )
+    problem = _problem(args)
+    problem = _with_target(args, problem, problem.contacts(args.contact, args.tolerance))
     if not args.verify:
         for flag in ("verify_all", "render", "save"):
             if getattr(args, flag):
                 raise UsageError(f"--{flag.replace('_', '-')} needs --verify")
+    solution = solve(problem, args.kb, _solve_options(args))
+    if not args.verify:
         if args.json:
             _emit_json(solution_to_dict(solution))
         else:
             _print_solution(solution)
         return EXIT_OK
-    return _verify_and_report(args, solution, task, target)
+    return _verify_and_report(args, problem, solution)
 
 
-def _sim_params(args, task):
-    """Physics, action and check parameters: the task file's, overridden by the command line."""
-    from sim.params import ActionParams, CheckParams, PhysicsParams
+def _verify_and_report(args, problem, solution) -> int:
+    from pipeline import confirmed_example, save_example, verified_to_dict, verify
 
-    actions = ActionParams.from_task(task, stroke_mm=args.stroke, speed_mm_s=args.speed, force_n=args.force, hold_s=args.hold)
-    check = CheckParams.from_task(task, clearance_mm=args.clearance, fraction=args.fraction)
-    return PhysicsParams.from_task(task), actions, check
-
-
-def _verify_and_report(args, solution, task, target) -> int:
-    import dataclasses
-
-    from sim.fallback import check_ops, confirmed_example, verified_to_dict, verify_solution
-
-    ops = check_ops(args.ops.split(","))
-    task = dataclasses.replace(task, target=target)
-    physics, actions, check = _sim_params(args, task)
-    verified = verify_solution(
-        solution, task, ops=ops, verify_all=args.verify_all, physics=physics, actions=actions, check=check,
+    actions, check = _action_overrides(args)
+    verified = verify(
+        problem, solution, ops=args.ops, verify_all=args.verify_all, actions=actions, check=check,
         render_dir=args.render, progress=Progress("verify", args.json or args.quiet),
     )
     if args.json:
@@ -189,22 +147,12 @@ def _verify_and_report(args, solution, task, target) -> int:
         if example is None:
             print("nothing to save: no operation succeeded", file=sys.stderr)
         else:
-            print(_save_example(args.kb, example), file=sys.stderr)
+            print(save_example(example, args.kb), file=sys.stderr)
     return EXIT_OK if verified.any_success else EXIT_FAILED
 
 
-def _save_example(kb_path, example) -> str:
-    """Save ``example`` into ``kb_path`` (or the shipped knowledge) and say where."""
-    if kb_path is None:
-        from knowledge.default import add_to_default
-
-        return f"saved to the default knowledge base ({add_to_default(example)})"
-    with _open_kb(kb_path, create=True) as kb:
-        new_id = kb.add(example)
-    return f"saved as example {new_id} in {kb_path}"
-
-
 def _print_solution(solution) -> None:
+    from analogy.formatting import vector_text
     from analogy.teach import blocked_summary
 
     scene = solution.scene
@@ -220,10 +168,13 @@ def _print_solution(solution) -> None:
             if s is None:
                 print(f"{head}  {op:<8} none")
             else:
-                print(f"{head}  {op:<8} {_fmt(s.point):<30} {_fmt(s.surface_point):<30} {_fmt(s.vector)}")
+                point, surface, vector = (vector_text(v, "8.2f") for v in (s.point, s.surface_point, s.vector))
+                print(f"{head}  {op:<8} {point:<30} {surface:<30} {vector}")
 
 
 def _print_trials(verified) -> None:
+    from analogy.formatting import vector_text
+
     print()
     print(f"physics trials ({len(verified.trials)}):")
     for t in verified.trials:
@@ -236,32 +187,19 @@ def _print_trials(verified) -> None:
             print(f"  {op:<8} no candidate succeeded")
         else:
             s = trial.candidate.suggestions[op]
-            print(f"  {op:<8} rank {trial.candidate.rank}: point {_fmt(s.surface_point)} vector {_fmt(s.vector)}")
+            print(f"  {op:<8} rank {trial.candidate.rank}: point {vector_text(s.surface_point, '8.2f')} "
+                  f"vector {vector_text(s.vector, '8.2f')}")
 
 
 def cmd_inspect(args) -> int:
-    from analogy.frames import FACES
     from analogy.teach import object_table
 
-    scene, task = _load(args)
-    contacts = _contacts(scene, args)
+    problem = _problem(args)
     if args.json:
-        _emit_json({
-            "scene": scene.name, "unit": scene.unit, "up": scene.up, "contact_method": contacts.method,
-            "objects": [
-                {
-                    "name": o.name,
-                    "center": [float(v) for v in o.box.center],
-                    "size": [float(v) for v in o.box.size],
-                    "triangles": int(len(o.faces)),
-                    "static": o.name in task.static,
-                    "contacts": {f: int(lv) for f, lv in zip(FACES, contacts.levels[i])},
-                    "blocked_fraction": {f: round(float(x), 6) for f, x in zip(FACES, contacts.fractions[i])},
-                }
-                for i, o in enumerate(scene.objects)
-            ],
-        })
+        _emit_json(problem.inspection(args.contact, args.tolerance))
         return EXIT_OK
+    contacts = problem.contacts(args.contact, args.tolerance)
+    scene = problem.scene
     print(f"{scene.path} ({scene.unit}, {scene.up}-up, contacts: {contacts.method})")
     print(object_table(scene, contacts))
     return EXIT_OK
@@ -269,17 +207,18 @@ def cmd_inspect(args) -> int:
 
 def cmd_teach(args) -> int:
     from analogy.teach import teach_dialogue
+    from pipeline import save_example
 
-    scene, task = _load(args)
-    contacts = _contacts(scene, args)
+    problem = _problem(args)
+    contacts = problem.contacts(args.contact, args.tolerance)
     if args.answers:
         ask, strict = _replay(args.answers), True
     else:
         ask, strict = _ask_terminal, False
-    check = _physics_check(args, scene, task) if args.verify else None
+    check = _physics_check(args, problem) if args.verify else None
     try:
         example = teach_dialogue(
-            scene, contacts, ask, _say, target=args.target or task.target, strict=strict, check=check
+            problem.scene, contacts, ask, _say, target=args.target or problem.target, strict=strict, check=check
         )
     except EOFError:
         print("error: the answers ended before the dialogue did; nothing saved", file=sys.stderr)
@@ -287,43 +226,26 @@ def cmd_teach(args) -> int:
     if example is None:
         print("not saved")
         return EXIT_OK
-    if args.kb is None:
-        from knowledge.default import add_to_default
-
-        where = add_to_default(example)
-        print(f"saved to the default knowledge base ({where})")
-        return EXIT_OK
-    with _open_kb(args.kb, create=True) as kb:
-        new_id = kb.add(example)
-    print(f"saved as example {new_id} in {args.kb}")
+    print(save_example(example, args.kb))
     return EXIT_OK
 
 
-def _physics_check(args, scene, task):
-    """For teach --verify: a check(example) that simulates each taught operation on its scene."""
-    import dataclasses
+def _physics_check(args, problem):
+    """For teach --verify: a check(example) that simulates each taught operation on its own scene."""
+    from analogy.task import require_goal
+    from pipeline import check_taught
 
-    from analogy.transfer import closest_surface_points
-    from sim.verify import require_goal
-
-    require_goal(task if args.target is None else dataclasses.replace(task, target=args.target))
+    require_goal(problem.with_target(args.target).task if args.target else problem.task)
+    actions, check_overrides = _action_overrides(args)
 
     def check(example) -> list[str]:
-        from sim import Verifier
-
-        goal = dataclasses.replace(task, target=example.target)
-        physics, actions, check_params = _sim_params(args, goal)
-        obj = scene.object(example.target)
+        verified = check_taught(problem.with_target(example.target), example, actions=actions, check=check_overrides)
         warnings = []
-        with Verifier(scene, goal, physics=physics, actions=actions, check=check_params) as verifier:
-            for op, taught in example.operations.items():
-                if taught is None:
-                    continue
-                point = closest_surface_points(taught.point[None], obj.vertices, obj.faces)[0]
-                result = verifier.trial(op, point, taught.vector)
-                _say(f"physics: {op} {'succeeds' if result.success else 'fails'}: {result.reason}")
-                if not result.success:
-                    warnings.append(f"the taught {op} fails in simulation ({result.reason}); save anyway?")
+        for trial in verified.trials:
+            result = trial.result
+            _say(f"physics: {trial.op} {'succeeds' if result.success else 'fails'}: {result.reason}")
+            if not result.success:
+                warnings.append(f"the taught {trial.op} fails in simulation ({result.reason}); save anyway?")
         return warnings
 
     return check
@@ -352,7 +274,9 @@ def cmd_kb(args) -> int:
 
 
 def cmd_kb_list(args) -> int:
-    with _open_kb(args.kb, create=False) as kb:
+    from pipeline import open_knowledge
+
+    with open_knowledge(args.kb) as kb:
         examples = kb.examples()
         path = kb.path
     if args.json:
@@ -373,12 +297,17 @@ def cmd_kb_list(args) -> int:
 
 
 def cmd_kb_show(args) -> int:
+    from analogy.examples import example_to_dict
     from analogy.teach import example_summary
     from knowledge.textio import dumps
+    from pipeline import open_knowledge
 
-    with _open_kb(args.kb, create=False) as kb:
+    with open_knowledge(args.kb) as kb:
         example = kb.get(args.id)
     if args.json:
+        _emit_json(example_to_dict(example))
+        return EXIT_OK
+    if args.toml:
         sys.stdout.write(dumps([example]))
         return EXIT_OK
     print(f"example {example.id} ({example.origin}{': ' + example.origin_detail if example.origin_detail else ''})")
@@ -397,10 +326,12 @@ def _writable_kb(args, action: str):
 
 
 def cmd_kb_remove(args) -> int:
+    from pipeline import open_knowledge
+
     _writable_kb(args, "remove")
     if not args.id and not args.scene:
         raise UsageError("say what to remove: --id N [N ...] or --scene NAME")
-    with _open_kb(args.kb, create=False) as kb:
+    with open_knowledge(args.kb) as kb:
         removed = kb.remove(ids=args.id or (), scene=args.scene)
     print(f"removed {removed} example(s)")
     return EXIT_OK
@@ -408,8 +339,9 @@ def cmd_kb_remove(args) -> int:
 
 def cmd_kb_import_legacy(args) -> int:
     from knowledge.legacy import import_legacy
+    from pipeline import open_knowledge
 
-    with _open_kb(_writable_kb(args, "import-legacy"), create=True) as kb:
+    with open_knowledge(_writable_kb(args, "import-legacy"), create=True) as kb:
         ids = import_legacy(kb, args.file, scenes_dir=args.scenes)
     print(f"imported {len(ids)} example(s) from {args.file}")
     return EXIT_OK
@@ -417,8 +349,9 @@ def cmd_kb_import_legacy(args) -> int:
 
 def cmd_kb_import(args) -> int:
     from knowledge.textio import import_file
+    from pipeline import open_knowledge
 
-    with _open_kb(_writable_kb(args, "import"), create=True) as kb:
+    with open_knowledge(_writable_kb(args, "import"), create=True) as kb:
         ids = import_file(kb, args.file)
     print(f"imported {len(ids)} example(s) from {args.file}")
     return EXIT_OK
@@ -426,8 +359,9 @@ def cmd_kb_import(args) -> int:
 
 def cmd_kb_export(args) -> int:
     from knowledge.textio import dumps
+    from pipeline import open_knowledge
 
-    with _open_kb(args.kb, create=False) as kb:
+    with open_knowledge(args.kb) as kb:
         text = dumps(kb.examples())
     if args.file in (None, "-"):
         sys.stdout.write(text)
@@ -438,9 +372,9 @@ def cmd_kb_export(args) -> int:
 
 
 def cmd_kb_path(args) -> int:
-    from knowledge.default import ensure_default_kb
+    from pipeline import knowledge_path
 
-    print(ensure_default_kb())
+    print(knowledge_path(None))
     return EXIT_OK
 
 
@@ -453,19 +387,21 @@ def cmd_generate(args) -> int:
 
 
 def cmd_eval(args) -> int:
-    from sim.evaluate import check_plotting, evaluate, write_reports
+    from evaluation import evaluate
+    from evaluation.formats import text_table, to_json, write_reports
+    from evaluation.plot import check_plotting
 
     if args.plot:
         check_plotting(verify=args.verify)  # fail now, not after a long evaluation
     mode = "leave-one-out" if args.leave_one_out else "single" if args.single else "kb"
     evaluation = evaluate(
         args.suite, kb_path=args.kb, mode=mode, single=args.single, verify=args.verify, ops=args.ops,
-        workers=args.workers, executor=args.executor, scheduler=args.scheduler, progress=Progress("eval", args.quiet),
-        top_scenes=args.top_scenes, top_rotations=args.top_rotations, contact=args.contact, tolerance=args.tolerance,
-        scorer=args.scorer,
+        workers=args.workers, executor=args.executor, scheduler=args.scheduler,
+        progress=Progress("eval", args.quiet or args.json), options=_solve_options(args),
     )
-    sys.stdout.write(evaluation.table())
-    write_reports(evaluation, args.json, args.csv, args.markdown, args.plot, timings=not args.no_timings)
+    timings = not args.no_timings
+    sys.stdout.write(to_json(evaluation, timings) if args.json else text_table(evaluation))
+    write_reports(evaluation, args.json_file, args.csv, args.markdown, args.plot, timings=timings)
     if evaluation.partial:
         print(f"\ninterrupted: {len(evaluation.scenes)} of {evaluation.total} scenes evaluated; "
               "the files written hold those, marked partial", file=sys.stderr)
@@ -485,28 +421,67 @@ def cmd_build(args) -> int:
 
 
 def _scene_options(p, contact=True):
+    from analogy.constants import DEFAULTS, TOL
+
     p.add_argument("scene", help="scene file (OBJ, STL, PLY, GLB/glTF, OFF) or its task file (.toml)")
     p.add_argument("--task", metavar="FILE", help="task file (default: the .toml beside the scene)")
     p.add_argument("--unit", choices=("mm", "cm", "m"), help="scene unit (default: from the task file, else mm)")
     p.add_argument("--up", choices=("y", "z"), help="up axis (default: from the task file, else y)")
     if contact:
-        p.add_argument("--contact", choices=("exact", "legacy"), default="exact",
-                       help="contact analysis: exact (real meshes, default) or legacy (the original's centroid rule)")
+        p.add_argument("--contact", choices=("exact", "legacy"), default=DEFAULTS.contact,
+                       help=f"contact analysis: exact (real meshes) or legacy (the original's centroid rule); "
+                            f"default {DEFAULTS.contact}")
         p.add_argument("--tolerance", type=float, metavar="T",
-                       help="contact tolerance in scene units (default: 3 mm in the scene's unit)")
+                       help=f"contact tolerance in scene units (default: {TOL.contact_mm:g} mm in the scene's unit)")
+
+
+def _matching_options(p) -> None:
+    """How targets are matched against the knowledge (solve and eval)."""
+    from analogy.constants import DEFAULTS
+
+    p.add_argument("--top-scenes", type=int, default=DEFAULTS.top_scenes, metavar="N",
+                   help=f"source examples to keep (default {DEFAULTS.top_scenes})")
+    p.add_argument("--top-rotations", type=int, default=DEFAULTS.top_rotations, metavar="N",
+                   help=f"rotations per example (default {DEFAULTS.top_rotations})")
+    p.add_argument("--scorer", default=DEFAULTS.scorer, metavar="NAME|FILE",
+                   help=f"scoring weights: 'legacy' (Listing A.1) or a TOML file of weights (default {DEFAULTS.scorer})")
 
 
 def _action_options(group) -> None:
-    """Overrides of the task file's [actions] / [check] values (defaults: sim.params)."""
-    group.add_argument("--stroke", type=float, metavar="MM", help="stroke length in mm (default: half the target's extent along the vector, three quarters for pull; 20-150)")
-    group.add_argument("--speed", type=float, metavar="MM_S", help="effector speed in mm/s (default 250)")
-    group.add_argument("--force", type=float, metavar="N", help="effector force limit in newtons (default 50)")
-    group.add_argument("--hold", type=float, metavar="S", help="seconds the effector holds before the goal check (default 0.25)")
-    group.add_argument("--clearance", type=float, metavar="MM", help="free space a face needs along its normal (default 10)")
-    group.add_argument("--fraction", type=float, metavar="F", help="share of a face that must be clear (default 0.5)")
+    """Overrides of the task file's [actions] / [check] values; the defaults printed are sim.params'."""
+    from sim.params import ActionParams, CheckParams
+
+    a, c = ActionParams(), CheckParams()
+    group.add_argument("--stroke", type=float, metavar="MM",
+                       help=f"stroke length in mm (default: {a.stroke_fraction:g} of the target's extent along the "
+                            f"vector, {a.pull_stroke_fraction:g} for pull; {a.stroke_min_mm:g}-{a.stroke_max_mm:g})")
+    group.add_argument("--speed", type=float, metavar="MM_S", help=f"effector speed in mm/s (default {a.speed_mm_s:g})")
+    group.add_argument("--force", type=float, metavar="N", help=f"effector force limit in newtons (default {a.force_n:g})")
+    group.add_argument("--hold", type=float, metavar="S",
+                       help=f"seconds the effector holds before the goal check (default {a.hold_s:g})")
+    group.add_argument("--clearance", type=float, metavar="MM",
+                       help=f"free space a face needs along its normal (default {c.clearance_mm:g})")
+    group.add_argument("--fraction", type=float, metavar="F",
+                       help=f"share of a face that must be clear (default {c.fraction:g})")
+
+
+def _ops_option(p, what: str) -> None:
+    from analogy.constants import DEFAULTS
+
+    p.add_argument("--ops", default=",".join(DEFAULTS.ops), metavar="LIST",
+                   help=f"operations to {what} (default {','.join(DEFAULTS.ops)})")
+
+
+def _rotation_glossary() -> str:
+    from analogy.rotations import glossary
+
+    return "rotation names (quarter turns about x and y, last letter first; canonical frame, y-up):\n  " + \
+        "\n  ".join(glossary())
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from analogy.constants import DEFAULTS
+
     parser = argparse.ArgumentParser(
         prog="analogy",
         description="Physics-validated suggestions for robot object manipulation, found by analogy with taught scenes.",
@@ -518,20 +493,18 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("solve", help="suggest where to push, pull or slide a spatula on a target",
                        description="Rank taught examples for the target (top scenes x top rotations) and transfer "
-                                   "their points and vectors onto it, in scene units and the scene frame.")
+                                   "their points and vectors onto it, in scene units and the scene frame.",
+                       epilog=_rotation_glossary(), formatter_class=argparse.RawDescriptionHelpFormatter)
     _scene_options(p)
     p.add_argument("--target", metavar="NAME", help="target object (default: the task file's; else asked)")
     p.add_argument("--kb", metavar="FILE", help="knowledge base (default: the shipped one)")
-    p.add_argument("--top-scenes", type=int, default=3, metavar="N", help="source examples to keep (default 3)")
-    p.add_argument("--top-rotations", type=int, default=3, metavar="N", help="rotations per example (default 3)")
-    p.add_argument("--scorer", default="legacy", metavar="NAME|FILE",
-                   help="scoring weights: 'legacy' (Listing A.1) or a TOML file of weights")
+    _matching_options(p)
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
     v = p.add_argument_group("physics verification (pybullet, headless)")
     v.add_argument("--verify", action="store_true",
                    help="simulate each operation's candidates in rank order until one exposes the goal faces; "
                         "exit 1 when no operation succeeds")
-    v.add_argument("--ops", default="push,pull,spatula", metavar="LIST", help="operations to verify (default all three)")
+    _ops_option(v, "verify")
     v.add_argument("--verify-all", action="store_true", help="simulate every candidate, not only until a success")
     v.add_argument("--render", metavar="DIR", help="write before/after PNGs of every trial into DIR")
     v.add_argument("--save", action="store_true",
@@ -579,7 +552,8 @@ def build_parser() -> argparse.ArgumentParser:
             q.add_argument("--json", action="store_true", help="print JSON")
         elif name == "show":
             q.add_argument("id", type=int, help="example id (see kb list)")
-            q.add_argument("--json", action="store_true", help="print the example as TOML text (the export format)")
+            q.add_argument("--json", action="store_true", help="print the example as JSON")
+            q.add_argument("--toml", action="store_true", help="print the example as TOML text (the export format)")
         elif name == "remove":
             q.add_argument("--id", type=int, nargs="+", metavar="N", help="example ids")
             q.add_argument("--scene", metavar="NAME", help="every example of this scene")
@@ -602,17 +576,17 @@ def build_parser() -> argparse.ArgumentParser:
     k.add_argument("--single", metavar="SCENE", help="solve every scene with the examples of this one scene only")
     p.add_argument("--kb", metavar="FILE", help="knowledge base the examples come from (default: the shipped one)")
     p.add_argument("--verify", action="store_true", help="simulate the suggestions in pybullet, with fallback")
-    p.add_argument("--ops", default="push,pull,spatula", metavar="LIST", help="operations (default all three)")
+    _ops_option(p, "evaluate")
     p.add_argument("--workers", type=int, default=1, metavar="N", help="worker processes (default 1)")
     p.add_argument("--executor", choices=("local", "dask"), default="local",
                    help="local processes (default) or a Dask cluster (needs the dask extra)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="Dask scheduler address, for --executor dask")
-    p.add_argument("--top-scenes", type=int, default=3, metavar="N", help="source examples to keep (default 3)")
-    p.add_argument("--top-rotations", type=int, default=3, metavar="N", help="rotations per example (default 3)")
-    p.add_argument("--contact", choices=("exact", "legacy"), default="exact", help="contact analysis (default exact)")
+    _matching_options(p)
+    p.add_argument("--contact", choices=("exact", "legacy"), default=DEFAULTS.contact,
+                   help=f"contact analysis (default {DEFAULTS.contact})")
     p.add_argument("--tolerance", type=float, metavar="T", help="contact tolerance in scene units")
-    p.add_argument("--scorer", default="legacy", metavar="NAME|FILE", help="scoring weights (default legacy)")
-    p.add_argument("--json", metavar="FILE", help="write the results as JSON")
+    p.add_argument("--json", action="store_true", help="print the results as JSON instead of the table")
+    p.add_argument("--json-file", metavar="FILE", help="write the results as JSON into FILE")
     p.add_argument("--csv", metavar="FILE", help="write one CSV row per scene and operation")
     p.add_argument("--markdown", metavar="FILE", help="write a Markdown report")
     p.add_argument("--plot", metavar="FILE.png", help="write a PNG of the success rates (needs --verify and the plot extra)")

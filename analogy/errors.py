@@ -50,6 +50,14 @@ class UnknownObjectError(AnalogyError):
         super().__init__(f"no object named {name!r} in {where}; valid names: {shown}")
 
 
+class NoGoalError(TaskFileError):
+    """The task names no target or no face to expose, so nothing can be verified."""
+
+
+class GoalAlreadyMetError(TaskFileError):
+    """The goal already holds in the untouched scene, so the task file cannot be right."""
+
+
 class KnowledgeBaseError(AnalogyError):
     """A knowledge base file is unreadable, of an unknown schema, or an entry is missing."""
 

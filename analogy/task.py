@@ -25,7 +25,7 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .errors import TaskFileError
+from .errors import NoGoalError, TaskFileError
 from .frames import FACES, UNITS, UP_AXES
 
 log = logging.getLogger(__name__)
@@ -155,3 +155,12 @@ def check_task(task: Task, names) -> Task:
 def default_task(scene_file) -> Task:
     """The task of a scene without a task file: y-up, mm, nothing static, no goal."""
     return Task(path=None, scene_file=Path(scene_file))
+
+
+def require_goal(task: Task) -> None:
+    """Raise NoGoalError unless the task names a target and faces to expose."""
+    where = task.path or task.scene_file
+    if task.target is None:
+        raise NoGoalError(where, "the task has no goal: [task] target names no object, so there is nothing to verify")
+    if not task.expose:
+        raise NoGoalError(where, f"the task has no goal: [task] expose lists no face of {task.target!r} to free")

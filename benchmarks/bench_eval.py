@@ -25,7 +25,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from analogy.generate import generate  # noqa: E402
-from sim.evaluate import evaluate  # noqa: E402
+from evaluation import evaluate  # noqa: E402
 
 
 def run(folder: Path, workers: int) -> tuple[float, object]:

@@ -1,20 +1,22 @@
-"""The output formats of an :class:`~sim.results.Evaluation`, besides its JSON.
+"""The text formats of an :class:`~evaluation.records.Evaluation`: terminal table, JSON, CSV, Markdown.
 
 One flat row per (scene, operation) makes the CSV (:func:`to_csv`) and the
 Markdown scene table (:func:`to_markdown`); :func:`text_table` is the terminal
-table, :func:`plot_rates` the PNG bar chart (matplotlib, checked beforehand by
-:func:`check_plotting`); :func:`write_reports` writes the files asked for.
+table and :func:`to_json` the JSON document; :func:`write_reports` writes the
+files asked for (the PNG plot is :mod:`evaluation.plot`).
 """
 
 from __future__ import annotations
 
 import csv
 import io
+import json
 from pathlib import Path
 
 from analogy.errors import BadValueError
 
-from .results import Evaluation, OpResult, SceneResult
+from .plot import plot_rates
+from .records import Evaluation, OpResult, SceneResult
 from .stats import Rate
 
 # ----------------------------------------------------------------------------- flat rows
@@ -45,6 +47,11 @@ def _flat_row(s: SceneResult, op: str) -> dict:
 
 
 # ----------------------------------------------------------------------------- CSV and Markdown
+
+
+def to_json(evaluation: Evaluation, timings: bool = True) -> str:
+    """The JSON document (:meth:`Evaluation.to_dict`) as indented text ending in a newline."""
+    return json.dumps(evaluation.to_dict(timings), indent=2) + "\n"
 
 
 def to_csv(evaluation: Evaluation, timings: bool = True) -> str:
@@ -180,93 +187,22 @@ def _text_rates(rates: dict, indent: str) -> list[str]:
 # ----------------------------------------------------------------------------- plot
 
 
-def check_plotting(verify: bool = True) -> None:
-    """Raise BadValueError unless a plot can be made: ``verify`` is set and matplotlib imports.
-
-    Call it before a long evaluation whose plot is asked for.
-    """
-    if not verify:
-        raise BadValueError("a plot of success rates needs a verified evaluation (--verify)")
-    try:
-        import matplotlib  # noqa: F401
-    except ImportError:
-        raise BadValueError(
-            "plotting needs matplotlib, which is not installed: pip install matplotlib (or analogy[plot])"
-        ) from None
-
-
-def plot_rates(evaluations, path) -> Path:
-    """PNG of success rates by operation (and overall): per evaluation (mode) a top-1 and a fallback bar,
-    with 95 % Wilson intervals as error bars. Needs matplotlib (Agg backend, no display).
-
-    Raises BadValueError if matplotlib is missing or an evaluation was not verified.
-    """
-    evaluations = list(evaluations)
-    check_plotting(verify=bool(evaluations) and all(e.verify for e in evaluations))
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    keys = list(dict.fromkeys(k for e in evaluations for k in (*e.ops, "overall")))
-    series = []
-    for e in evaluations:
-        rates = e.rates()
-        label = f"single {e.single}" if e.mode == "single" else e.mode
-        for kind, name in (("top1", "top-1"), ("with_fallback", "with fallback")):
-            series.append((f"{label}, {name}", [rates.get(k, {}).get(kind) for k in keys]))
-    figure = Figure(figsize=(max(5.0, 1.6 * len(keys) + 1.0), 4.0), dpi=100)
-    FigureCanvasAgg(figure)
-    axes = figure.add_subplot(1, 1, 1)
-    width = 0.8 / len(series)
-    for i, (label, rates) in enumerate(series):
-        xs = [j + (i - (len(series) - 1) / 2) * width for j in range(len(keys))]
-        ys = [r.rate if r is not None and r.rate is not None else 0.0 for r in rates]
-        low = [y - r.lo if r is not None and r.n else 0.0 for y, r in zip(ys, rates)]
-        high = [r.hi - y if r is not None and r.n else 0.0 for y, r in zip(ys, rates)]
-        axes.bar(xs, ys, width=width, label=label, yerr=[low, high], capsize=3)
-    axes.set_xticks(range(len(keys)), keys)
-    axes.set_ylim(0.0, 1.05)
-    axes.set_ylabel("success rate (95% Wilson interval)")
-    n = max(len(e.scenes) for e in evaluations)
-    axes.set_title(f"Success rates over {n} scenes" + (" (partial)" if any(e.partial for e in evaluations) else ""))
-    axes.legend(fontsize="small", loc="upper right")
-    figure.tight_layout()
-    path = Path(path)
-    try:
-        figure.savefig(path, format="png")
-    except OSError as exc:
-        raise BadValueError(f"cannot write the plot {path}: {exc.strerror or exc}") from None
-    return path
-
-
 def write_reports(evaluation: Evaluation, json_path=None, csv_path=None, markdown_path=None, plot_path=None,
                   timings: bool = True) -> list[Path]:
     """Write the requested files (any may be None); returns the paths written. BadValueError if one cannot be."""
     written = []
-    for path, text in (
-        (json_path, evaluation.to_json if json_path else None),
-        (csv_path, evaluation.to_csv if csv_path else None),
-        (markdown_path, evaluation.to_markdown if markdown_path else None),
-    ):
+    for path, text in ((json_path, to_json), (csv_path, to_csv), (markdown_path, to_markdown)):
         if path is None:
             continue
         path = Path(path)
         try:
-            path.write_text(text(timings), encoding="utf-8", newline="\n")
+            path.write_text(text(evaluation, timings), encoding="utf-8", newline="\n")
         except OSError as exc:
             raise BadValueError(f"cannot write {path}: {exc.strerror or exc}") from None
         written.append(path)
     if plot_path is not None:
-        written.append(evaluation.plot(plot_path))
+        written.append(plot_rates([evaluation], plot_path))
     return written
 
 
-__all__ = [
-    "CSV_COLUMNS",
-    "MD_COLUMNS",
-    "check_plotting",
-    "plot_rates",
-    "text_table",
-    "to_csv",
-    "to_markdown",
-    "write_reports",
-]
+__all__ = ["CSV_COLUMNS", "MD_COLUMNS", "text_table", "to_csv", "to_json", "to_markdown", "write_reports"]

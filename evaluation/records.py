@@ -1,17 +1,16 @@
-"""The records of an evaluation and their numbers: what :func:`sim.evaluate.evaluate` returns.
+"""The records of an evaluation and their numbers: what :func:`evaluation.evaluate` returns.
 
 :class:`OpResult` is one operation of one scene, :class:`SceneResult` one scene,
 :class:`Evaluation` the whole run. Evaluation computes the success rates (95 %
-Wilson score intervals, :mod:`sim.stats`) per operation, overall and per scene
-family, and gives its JSON document (:meth:`Evaluation.to_dict`); the other
-output formats are in :mod:`sim.report`.
+Wilson score intervals, :mod:`evaluation.stats`) per operation, overall and per
+scene family, and gives its JSON document (:meth:`Evaluation.to_dict`); the
+output formats are in :mod:`evaluation.formats` and :mod:`evaluation.plot`.
+These records import no pybullet and no knowledge base.
 """
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
-from pathlib import Path
 
 from .stats import Z95, rate_of
 
@@ -184,41 +183,11 @@ class Evaluation:
             "families": self.family_summary(),
         }
 
-    def to_json(self, timings: bool = True) -> str:
-        """:meth:`to_dict` as indented JSON text, ending in a newline."""
-        return json.dumps(self.to_dict(timings), indent=2) + "\n"
-
     def title(self) -> str:
         """One line: mode, what was done, operations."""
         mode = f"single ({self.single})" if self.mode == "single" else self.mode
         what = "verified in physics" if self.verify else "analogy only (not verified)"
         return f"Evaluation: {mode}, {len(self.scenes)} scenes, {what}, ops {', '.join(self.ops)}"
-
-    # -- other formats: made by sim.report, imported in the call (sim.report imports this module)
-
-    def to_csv(self, timings: bool = True) -> str:
-        """One row per (scene, operation): :func:`sim.report.to_csv`."""
-        from .report import to_csv
-
-        return to_csv(self, timings)
-
-    def to_markdown(self, timings: bool = True) -> str:
-        """A Markdown report: :func:`sim.report.to_markdown`."""
-        from .report import to_markdown
-
-        return to_markdown(self, timings)
-
-    def table(self) -> str:
-        """A readable fixed-width table of the scenes and the success rates, for a terminal."""
-        from .report import text_table
-
-        return text_table(self)
-
-    def plot(self, path) -> Path:
-        """Write a PNG bar chart of success rates by operation (see :func:`sim.report.plot_rates`)."""
-        from .report import plot_rates
-
-        return plot_rates([self], path)
 
 
 def _rates(results, errors, z) -> dict:

@@ -1,23 +1,54 @@
-"""Verify a ranked solution: try candidates in rank order per operation, fall back on failure.
+"""Verify a ranked solution in physics: candidates in rank order per operation, fall back on failure.
 
-:func:`verify_solution` takes an :class:`analogy.solve.Solution` and its task,
+:func:`verify` takes a problem and its :class:`~analogy.solve.Solution`,
 builds the scene's world once, and for each operation walks the candidates in
 rank order until one succeeds (or simulates all of them with ``verify_all``).
 The suggestion simulated is the candidate's point moved onto the target's
 mesh (``surface_point``) with its vector. Every trial made is kept, in order.
+:func:`check_taught` runs the same trials on a taught example's own scene
+(``teach --verify``). pybullet is imported only when a world is built.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
+from analogy.constants import DEFAULTS
+from analogy.errors import BadValueError
 from analogy.examples import OPERATIONS, Example, Operation, example_of
-from analogy.solve import Candidate, Solution, solution_to_dict
+from analogy.solve import Candidate, Solution, Suggestion, solution_to_dict
+from analogy.transfer import closest_surface_points
+from sim.params import ActionParams, CheckParams, PhysicsParams
 
-from .params import ActionParams, CheckParams, PhysicsParams
-from .render import render_png
-from .verify import TrialResult, Verifier
+from .problem import Problem
+
+if TYPE_CHECKING:
+    from sim.verify import TrialResult
+
+
+@dataclass(frozen=True)
+class SimSettings:
+    """The three parameter sets of a simulation (see :mod:`sim.params`), the task file's overridden."""
+
+    physics: PhysicsParams
+    actions: ActionParams
+    check: CheckParams
+
+
+def sim_settings(task, actions=None, check=None) -> SimSettings:
+    """Parameters for ``task``: its ``[physics]``, ``[actions]`` and ``[check]`` tables, then overrides.
+
+    actions, check : None, a mapping of field overrides (``{"force_n": 40}``; None
+                     values are ignored), or a ready ActionParams / CheckParams
+    """
+    if not isinstance(actions, ActionParams):
+        actions = ActionParams.from_task(task, **dict(actions or {}))
+    if not isinstance(check, CheckParams):
+        check = CheckParams.from_task(task, **dict(check or {}))
+    return SimSettings(PhysicsParams.from_task(task), actions, check)
 
 
 @dataclass(frozen=True)
@@ -46,9 +77,9 @@ class VerifiedSolution:
 
 
 def check_ops(ops) -> tuple[str, ...]:
-    """Operation names in OPERATIONS order; BadValueError for an unknown one."""
-    from analogy.errors import BadValueError
-
+    """Operation names (a sequence or ``"push,pull"``) in OPERATIONS order; BadValueError for an unknown one."""
+    if isinstance(ops, str):
+        ops = ops.split(",")
     wanted = [op.strip() for op in ops if op.strip()]
     unknown = [op for op in wanted if op not in OPERATIONS]
     if unknown or not wanted:
@@ -56,24 +87,53 @@ def check_ops(ops) -> tuple[str, ...]:
     return tuple(op for op in OPERATIONS if op in wanted)
 
 
-def verify_solution(
+def require_render_dir(render_dir) -> Path | None:
+    """``render_dir`` as a Path, created if missing; BadValueError now if it is a file or not writable."""
+    if render_dir is None:
+        return None
+    folder = Path(render_dir)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise BadValueError(f"cannot write images into {folder}: {exc.strerror or exc}") from None
+    import os
+
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise BadValueError(f"cannot write images into {folder}: permission denied")
+    return folder
+
+
+def verify(
+    problem: Problem,
     solution: Solution,
-    task,
-    ops=OPERATIONS,
+    ops=DEFAULTS.ops,
     verify_all: bool = False,
-    physics: PhysicsParams | None = None,
-    actions: ActionParams | None = None,
-    check: CheckParams | None = None,
+    actions=None,
+    check=None,
     render_dir=None,
     progress=None,
 ) -> VerifiedSolution:
-    """Simulate the solution's candidates (see module docstring); ``progress(done, total)`` optional."""
+    """Simulate the solution's candidates (see the module docstring).
+
+    problem    : the problem solved (its task gives the goal); its target must be the solution's
+    ops        : operations to verify, in any order (run in OPERATIONS order)
+    verify_all : simulate every candidate, not only until the first success per operation
+    actions, check : overrides of the action and goal-check parameters (:func:`sim_settings`)
+    render_dir : folder for before/after PNGs of every trial (created; checked before simulating)
+    progress   : progress(done, total) after each candidate
+    """
     ops = check_ops(ops)
+    folder = require_render_dir(render_dir)
+    task = dataclasses.replace(problem.task, target=solution.target)
+    settings = sim_settings(task, actions, check)
     jobs = [(c, op) for op in ops for c in solution.candidates if c.suggestions.get(op) is not None]
     trials: list[Trial] = []
     first: dict = {op: None for op in ops}
     images: list[Path] = []
-    with Verifier(solution.scene, task, physics=physics, actions=actions, check=check) as verifier:
+    from sim.verify import Verifier
+
+    with Verifier(solution.scene, task, physics=settings.physics, actions=settings.actions,
+                  check=settings.check) as verifier:
         for done, (candidate, op) in enumerate(jobs, start=1):
             if first[op] is None or verify_all:
                 s = candidate.suggestions[op]
@@ -82,16 +142,44 @@ def verify_solution(
                 trials.append(trial)
                 if result.success and first[op] is None:
                     first[op] = trial
-                if render_dir is not None:
-                    images.extend(_render(verifier, trial, Path(render_dir)))
+                if folder is not None:
+                    images.extend(_render(verifier, trial, folder))
             if progress is not None:
                 progress(done, len(jobs))
     return VerifiedSolution(solution, ops, tuple(trials), first, tuple(images))
 
 
-def _render(verifier: Verifier, trial: Trial, folder: Path) -> list[Path]:
+def taught_solution(problem: Problem, example: Example) -> Solution:
+    """A taught example as the one candidate of its own scene: rank 1, rotation ``i``, its points
+    moved onto the target's mesh, as :func:`verify` simulates them."""
+    obj = problem.scene.object(example.target)
+    suggestions = {}
+    for op in OPERATIONS:
+        taught = example.operations.get(op)
+        if taught is None:
+            suggestions[op] = None
+            continue
+        surface = closest_surface_points(taught.point[None], obj.vertices, obj.faces)[0]
+        suggestions[op] = Suggestion(point=taught.point, surface_point=surface, vector=taught.vector)
+    candidate = Candidate(rank=1, example=example, rotation="i", score=float("nan"), example_rank=1,
+                          rotation_rank=1, suggestions=suggestions)
+    return Solution(problem.scene, example.target, obj.box, example.levels, example.fractions,
+                    example.contact_method, (candidate,))
+
+
+def check_taught(problem: Problem, example: Example, actions=None, check=None) -> VerifiedSolution:
+    """Simulate each operation of a taught example on its own scene, with the problem's goal."""
+    ops = [op for op in OPERATIONS if example.operations.get(op) is not None]
+    solution = taught_solution(problem, example)
+    if not ops:
+        return VerifiedSolution(solution, (), (), {})
+    return verify(problem, solution, ops=ops, verify_all=True, actions=actions, check=check)
+
+
+def _render(verifier, trial: Trial, folder: Path) -> list[Path]:
     """Before and after PNGs of one trial, the suggestion drawn as an arrow."""
-    folder.mkdir(parents=True, exist_ok=True)
+    from sim.render import render_png
+
     world = verifier.world
     s = trial.candidate.suggestions[trial.op]
     stem = f"{world.scene.name}-rank{trial.candidate.rank}-{trial.op}"

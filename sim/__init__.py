@@ -18,33 +18,36 @@ along a vector, scene units and scene frame::
 
 :mod:`sim.verify` describes a trial, :mod:`sim.goal` the goal check,
 :mod:`sim.actions` the actions, :mod:`sim.world` the world, :mod:`sim.params`
-every parameter and its default. ``analogy`` never imports this package;
-importing it imports pybullet (quietly).
+every parameter and its default. This package depends on ``analogy`` only
+(never on ``knowledge`` or the pipeline). pybullet is imported, quietly, only
+when a name that needs it is first used: ``import sim.params`` or
+``from sim import ActionParams`` load no pybullet. (The one-shot trial
+function is ``sim.verify.verify``: ``sim.verify`` is its module.)
 """
 
-from . import geometry
-from .errors import GoalAlreadyMetError, NoGoalError, SimulationError, UnstableSceneError
-from .goal import Measures, measure
-from .params import ActionParams, CheckParams, ObjectPhysics, PhysicsParams
-from .render import render_png
-from .verify import TrialResult, Verifier, verify
-from .world import World
+from __future__ import annotations
 
-__all__ = [
-    "ActionParams",
-    "CheckParams",
-    "GoalAlreadyMetError",
-    "Measures",
-    "NoGoalError",
-    "ObjectPhysics",
-    "PhysicsParams",
-    "SimulationError",
-    "TrialResult",
-    "UnstableSceneError",
-    "Verifier",
-    "World",
-    "geometry",
-    "measure",
-    "render_png",
-    "verify",
-]
+import importlib
+
+#: Public name -> the module that defines it (imported on first use, PEP 562).
+_HOMES = {
+    "ActionParams": "params", "CheckParams": "params", "ObjectPhysics": "params", "PhysicsParams": "params",
+    "GoalAlreadyMetError": "errors", "NoGoalError": "errors", "SimulationError": "errors",
+    "UnstableSceneError": "errors",
+    "Measures": "goal", "measure": "goal",
+    "render_png": "render",
+    "TrialResult": "verify", "Verifier": "verify",
+    "World": "world",
+    "geometry": None,
+}
+
+__all__ = sorted(_HOMES)
+
+
+def __getattr__(name: str):
+    if name not in _HOMES:
+        raise AttributeError(f"module 'sim' has no attribute {name!r}")
+    home = _HOMES[name]
+    if home is None:
+        return importlib.import_module(f"{__name__}.{name}")
+    return getattr(importlib.import_module(f"{__name__}.{home}"), name)

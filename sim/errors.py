@@ -6,7 +6,9 @@ approach through a shelf) is not an error but a failed TrialResult with a reason
 
 from __future__ import annotations
 
-from analogy.errors import AnalogyError, TaskFileError
+from analogy.errors import AnalogyError, GoalAlreadyMetError, NoGoalError
+
+__all__ = ["GoalAlreadyMetError", "NoGoalError", "SimulationError", "UnstableSceneError"]
 
 
 class SimulationError(AnalogyError):
@@ -29,11 +31,3 @@ class UnstableSceneError(SimulationError):
             f"(tolerance {tolerance[0]:g} mm / {tolerance[1]:g} deg); "
             "look for floating, overlapping or tipping objects, or list furniture under [scene] static"
         )
-
-
-class NoGoalError(TaskFileError):
-    """The task names no target or no face to expose, so nothing can be verified."""
-
-
-class GoalAlreadyMetError(TaskFileError):
-    """The goal already holds in the untouched scene, so the task file cannot be right."""

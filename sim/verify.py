@@ -25,9 +25,10 @@ import numpy as np
 
 from analogy.errors import BadValueError
 from analogy.scene import Scene
+from analogy.task import require_goal
 
 from . import actions as _actions
-from .errors import GoalAlreadyMetError, NoGoalError
+from .errors import GoalAlreadyMetError
 from .goal import Measures, measure
 from .params import ActionParams, CheckParams, PhysicsParams
 from .world import World
@@ -177,15 +178,6 @@ def _steps(seconds: float, world: World) -> int:
 
 def _tuple(v) -> tuple:
     return tuple(float(x) for x in np.asarray(v, dtype=np.float64))
-
-
-def require_goal(task) -> None:
-    """Raise NoGoalError unless the task names a target and faces to expose."""
-    where = task.path or task.scene_file
-    if task.target is None:
-        raise NoGoalError(where, "the task has no goal: [task] target names no object, so there is nothing to verify")
-    if not task.expose:
-        raise NoGoalError(where, f"the task has no goal: [task] expose lists no face of {task.target!r} to free")
 
 
 def verify(

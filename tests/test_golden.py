@@ -37,7 +37,7 @@ def commands() -> dict[str, tuple[str, ...]]:
         pinned[f"solve {name}"] = ("solve", f"scenes/{name}.toml", "--json")
         pinned[f"solve --verify {name}"] = ("solve", f"scenes/{name}.toml", "--verify", "--json", "--quiet")
     pinned["eval --leave-one-out --verify"] = (
-        "eval", "scenes", "--leave-one-out", "--verify", "--json", "{out}", "--no-timings", "--quiet",
+        "eval", "scenes", "--leave-one-out", "--verify", "--json-file", "{out}", "--no-timings", "--quiet",
     )
     return pinned
 

@@ -1,4 +1,4 @@
-"""sim.evaluate, sim.results, sim.report: suites, knowledge modes, results, outputs, parallel and interrupted runs."""
+"""The evaluation package end to end: suites, knowledge modes, records, formats, parallel and interrupted runs."""
 
 from __future__ import annotations
 
@@ -15,13 +15,15 @@ from analogy.generate import FAMILIES, generate
 from analogy.scene import file_sha256
 from knowledge.default import ensure_default_kb
 from knowledge.store import KnowledgeBase
-from sim import report
-from sim.evaluate import collect_suite, evaluate, example_matches, leave_one_out
-from sim.report import CSV_COLUMNS, check_plotting, write_reports
-from sim.results import Evaluation
-from sim.stats import wilson_interval
+from evaluation import Evaluation, evaluate
+from evaluation.formats import CSV_COLUMNS, text_table, to_csv, to_json, to_markdown, write_reports
+from evaluation.modes import example_matches, leave_one_out
+from evaluation.plot import check_plotting, plot_rates
+from evaluation.stats import wilson_interval
+from evaluation.suite import collect_suite
+from pipeline import SolveOptions
 
-from .conftest import SCENES
+from tests.conftest import SCENES
 
 #: Shipped scenes that verify quickly (about 0.2 s each with fallback).
 FAST = ["bread", "bread-2", "cans-shelf", "pizza-boxes-freezer-2", "box-corner-2"]
@@ -177,10 +179,10 @@ def test_without_verify_success_fields_are_null():
             assert row[op]["rank"] is None and row[op]["trials"] == 0
             assert row[op]["top1_source"] is not None and row[op]["top1_rotation"] is not None
     assert all(v["top1"] is None and v["with_fallback"] is None for v in data["summary"].values())
-    rows = list(csv.DictReader(io.StringIO(result.to_csv())))
+    rows = list(csv.DictReader(io.StringIO(to_csv(result))))
     assert rows and all(r["top1_success"] == "" and r["success_with_fallback"] == "" for r in rows)
     with pytest.raises(BadValueError, match="--verify"):
-        result.plot("never.png")
+        plot_rates([result], "never.png")
     with pytest.raises(BadValueError, match="--verify"):
         check_plotting(verify=False)
 
@@ -226,7 +228,7 @@ def test_generated_suite_has_families(generated_verified):
     assert sorted(families) == sorted(FAMILIES)
     for family in FAMILIES:
         assert families[family]["pull"]["top1"][1] == 1  # one scene of each family
-    assert "family books-shelf" in generated_verified.table()
+    assert "family books-shelf" in text_table(generated_verified)
 
 
 def test_error_rows_count_as_failures(tmp_path):
@@ -245,7 +247,7 @@ def test_error_rows_count_as_failures(tmp_path):
     assert [s.ops["pull"].success_with_fallback for s in result.scenes] == [False, False, True]
     assert result.summary()["pull"]["with_fallback"][:2] == [1, 3]
     assert result.summary()["pull"]["errors"] == 2
-    assert "error: " in result.table()
+    assert "error: " in text_table(result)
 
 
 # ----------------------------------------------------------------------------- outputs
@@ -275,10 +277,10 @@ def csv_value(cell: str):
 
 
 def test_json_csv_and_markdown_agree(verified):
-    data = json.loads(verified.to_json())
-    rows = list(csv.DictReader(io.StringIO(verified.to_csv())))
+    data = json.loads(to_json(verified))
+    rows = list(csv.DictReader(io.StringIO(to_csv(verified))))
     assert list(rows[0]) == list(CSV_COLUMNS)
-    scene_table, rates = parse_markdown_tables(verified.to_markdown())[:2]
+    scene_table, rates = parse_markdown_tables(to_markdown(verified))[:2]
     assert len(rows) == len(scene_table) == len(data["scenes"]) * len(data["ops"])
     pairs = [(scene, op) for scene in data["scenes"] for op in data["ops"]]
     for (scene, op), row, md in zip(pairs, rows, scene_table):
@@ -304,8 +306,8 @@ def test_json_csv_and_markdown_agree(verified):
 def test_timings_can_be_left_out(verified):
     text = json.dumps(verified.to_dict(timings=False))
     assert '"seconds"' not in text
-    assert "seconds" not in verified.to_csv(timings=False).splitlines()[0]
-    assert "seconds" not in verified.to_markdown(timings=False)
+    assert "seconds" not in to_csv(verified, timings=False).splitlines()[0]
+    assert "seconds" not in to_markdown(verified, timings=False)
 
 
 def test_reruns_are_identical(verified):
@@ -317,7 +319,7 @@ def test_write_reports_and_plot(verified, tmp_path):
     paths = write_reports(verified, tmp_path / "e.json", tmp_path / "e.csv", tmp_path / "e.md", tmp_path / "e.png")
     assert [p.name for p in paths] == ["e.json", "e.csv", "e.md", "e.png"]
     assert json.loads((tmp_path / "e.json").read_text()) == verified.to_dict()
-    assert (tmp_path / "e.csv").read_text() == verified.to_csv()
+    assert (tmp_path / "e.csv").read_text() == to_csv(verified)
     assert (tmp_path / "e.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
@@ -326,34 +328,24 @@ def test_plot_without_matplotlib_is_a_usage_error(verified, tmp_path, monkeypatc
 
     monkeypatch.setitem(sys.modules, "matplotlib", None)  # import matplotlib now raises ImportError
     with pytest.raises(BadValueError, match="pip install matplotlib"):
-        verified.plot(tmp_path / "e.png")
+        plot_rates([verified], tmp_path / "e.png")
 
 
 def test_table_lists_scenes_and_rates(verified):
-    table = verified.table()
+    table = text_table(verified)
     for name in FAST:
         assert name in table
     assert "95% Wilson" in table and "overall" in table
 
 
-def test_methods_and_report_functions_agree(verified):
-    assert verified.to_csv(timings=False) == report.to_csv(verified, timings=False)
-    assert verified.to_markdown(timings=False) == report.to_markdown(verified, timings=False)
-    assert verified.table() == report.text_table(verified)
+def test_importing_records_and_formats_loads_no_pybullet():
+    """Reading an evaluation's records needs no physics: a fresh interpreter proves it."""
+    import subprocess
+    import sys
 
-
-def test_records_and_reports_are_still_importable_from_sim_evaluate():
-    """run.py and older callers import them from sim.evaluate: the same objects as in their new homes."""
-    import sim.evaluate
-    import sim.results
-
-    moved = {
-        report: ["CSV_COLUMNS", "MD_COLUMNS", "check_plotting", "plot_rates", "write_reports"],
-        sim.results: ["Evaluation", "OpResult", "SceneResult"],
-    }
-    for module, names in moved.items():
-        for name in names:
-            assert getattr(sim.evaluate, name) is getattr(module, name), name
+    code = "import sys, evaluation.records, evaluation.formats, evaluation.stats; print('pybullet' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "False"
 
 
 # ----------------------------------------------------------------------------- arguments
@@ -369,12 +361,20 @@ def test_records_and_reports_are_still_importable_from_sim_evaluate():
         (dict(ops="lift"), "operations are"),
         (dict(executor="dask"), "--scheduler"),
         (dict(scheduler="tcp://127.0.0.1:1"), "--executor dask"),
-        (dict(top_scenes=0), "top_scenes"),
     ],
 )
 def test_bad_arguments(kwargs, match):
     with pytest.raises(BadValueError, match=match):
         evaluate(FAST_PATHS[:1], **kwargs)
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [(dict(top_scenes=0), "top_scenes"), (dict(contact="fuzzy"), "contact must be"), (dict(scorer="fancy"), "scorer")],
+)
+def test_bad_solve_options(kwargs, match):
+    with pytest.raises(BadValueError, match=match):
+        SolveOptions(**kwargs)
 
 
 def test_missing_knowledge_base(tmp_path):
@@ -411,7 +411,7 @@ def test_interrupt_returns_a_partial_evaluation(workers):
     assert names == sorted(names, key=FAST.index)  # suite order
     data = result.to_dict()
     assert data["partial"] is True and data["done"] == 2
-    assert "PARTIAL" in result.table() and "Partial" in result.to_markdown()
+    assert "PARTIAL" in text_table(result) and "Partial" in to_markdown(result)
 
 
 def test_progress_counts_every_scene():

@@ -1,4 +1,4 @@
-"""sim.stats: Wilson score intervals against textbook values, scipy, and their properties."""
+"""evaluation.stats: Wilson score intervals against textbook values, scipy, and their properties."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from sim.stats import Z95, Rate, rate_of, success_rate, wilson_interval
+from evaluation.stats import Z95, Rate, rate_of, success_rate, wilson_interval
 
 # Wilson 95 % intervals as printed in the textbooks (Newcombe 1998, Table I; Agresti & Coull 1998).
 TEXTBOOK = [

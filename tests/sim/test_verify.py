@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from analogy.errors import AnalogyError, TaskFileError, BadValueError
-from sim import GoalAlreadyMetError, NoGoalError, UnstableSceneError, Verifier, World, geometry, verify
+from sim import GoalAlreadyMetError, NoGoalError, UnstableSceneError, Verifier, World, geometry
+from sim.verify import verify
 from sim._bullet import p
 
 from .conftest import box, floor, l_prism, make

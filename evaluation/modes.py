@@ -1,0 +1,124 @@
+"""Which examples each scene of a suite is solved with: the knowledge modes.
+
+``kb``            every example of the knowledge base, for every scene.
+``leave-one-out`` for each scene, the examples of the *other* scenes of the
+                  suite: an example belongs to a suite scene when its scene
+                  name or its scene file's SHA-256 is that scene's; the scene's
+                  own examples, and those of any suite scene of the same name
+                  or content (a renamed copy), are left out. Examples of scenes
+                  outside the suite are not used. Every suite scene needs an
+                  example (BadValueError naming those without).
+``single``        only the examples whose scene name is ``single`` (the
+                  dissertation's "taught on one scene" column), for every scene
+                  of the suite (the named scene itself included, if present).
+
+Knowledge travels to workers as :class:`Knowledge`: the text format of
+:mod:`knowledge.textio` plus the example ids, never as pickled user data.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+from dataclasses import dataclass
+
+from analogy.errors import BadValueError
+from knowledge.textio import dumps, loads
+
+from .suite import identity
+
+MODES: tuple[str, ...] = ("kb", "leave-one-out", "single")
+
+
+@dataclass(frozen=True)
+class SceneJob:
+    """One scene to evaluate: its task file and the positions of its examples in the Knowledge (None: all)."""
+
+    index: int
+    path: str
+    examples: tuple[int, ...] | None = None
+
+
+@dataclass(frozen=True)
+class Knowledge:
+    """Examples as plain data for a worker: knowledge.textio text and their ids (in order)."""
+
+    text: str
+    ids: tuple
+
+    @classmethod
+    def of(cls, examples) -> Knowledge:
+        """The Knowledge of a list of Example (ids kept)."""
+        return cls(dumps(examples), tuple(e.id for e in examples))
+
+    def examples(self) -> list:
+        """The Example list back, ids set (parsed once per process and text)."""
+        return list(_parse_knowledge(self.text, self.ids))
+
+
+@functools.lru_cache(maxsize=4)
+def _parse_knowledge(text: str, ids: tuple) -> tuple:
+    examples = loads(text, "<knowledge sent to a worker>")
+    return tuple(dataclasses.replace(e, id=i) for e, i in zip(examples, ids))
+
+
+def example_matches(example, name: str, sha256: str | None) -> bool:
+    """True when ``example`` was taught on the scene called ``name`` or on a file of content ``sha256``."""
+    return example.scene == name or bool(sha256 and example.scene_sha256 and example.scene_sha256 == sha256)
+
+
+def leave_one_out(identities, examples) -> list[tuple[int, ...] | None]:
+    """Per suite scene, the positions (into ``examples``) of its leave-one-out knowledge.
+
+    identities : per suite scene (name, sha256 of its scene file or None), or None for a
+                 scene that does not load (its entry is None too: the job reports the error)
+
+    A scene's knowledge is every example of another suite scene (matched by
+    name or content, :func:`example_matches`), minus every example matching the
+    scene itself or any suite scene of the same name or content. Raises
+    BadValueError naming the suite scenes without any example.
+    """
+    known = [i for i in identities if i is not None]
+    missing = sorted({name for name, sha in known if not any(example_matches(e, name, sha) for e in examples)})
+    if missing:
+        raise BadValueError(
+            f"leave-one-out needs a taught example of every scene of the suite; the knowledge base has none for: "
+            f"{', '.join(missing)} (teach them with: analogy teach SCENE --kb FILE, or use --kb / --single)"
+        )
+    of_suite = [any(example_matches(e, name, sha) for name, sha in known) for e in examples]
+    result: list[tuple[int, ...] | None] = []
+    for identity in identities:
+        if identity is None:
+            result.append(None)
+            continue
+        name, sha = identity
+        group = [(n, s) for n, s in known if n == name or (sha is not None and s == sha)]
+        keep = tuple(
+            i for i, e in enumerate(examples)
+            if of_suite[i] and not any(example_matches(e, n, s) for n, s in group)
+        )  # fmt: skip
+        result.append(keep)
+    return result
+
+
+def check_mode(mode: str, single) -> str:
+    """``mode`` if it is one of MODES and ``single`` is given exactly for ``single``; else BadValueError."""
+    if mode not in MODES:
+        raise BadValueError(f"mode must be one of {', '.join(MODES)}, got {mode!r}")
+    if (mode == "single") != (single is not None):
+        raise BadValueError("mode 'single' needs the scene name (--single SCENE), and only it takes one")
+    return mode
+
+
+def jobs_for_mode(paths, examples, mode: str, single, kb_file) -> tuple[list[SceneJob], list]:
+    """(jobs, examples to send): one job per task file, with the knowledge of the mode."""
+    if mode == "kb":
+        return [SceneJob(i, str(p)) for i, p in enumerate(paths)], examples
+    if mode == "single":
+        chosen = [e for e in examples if e.scene == single]
+        if not chosen:
+            scenes = ", ".join(sorted({e.scene for e in examples})) or "(none)"
+            raise BadValueError(f"no examples of scene {single!r} in {kb_file}; its scenes: {scenes}")
+        return [SceneJob(i, str(p)) for i, p in enumerate(paths)], chosen
+    keep = leave_one_out([identity(p) for p in paths], examples)
+    return [SceneJob(i, str(p), k if k is not None else ()) for i, (p, k) in enumerate(zip(paths, keep))], examples

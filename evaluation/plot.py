@@ -1,0 +1,65 @@
+"""A PNG bar chart of an evaluation's success rates (matplotlib, the ``plot`` extra)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from analogy.errors import BadValueError
+
+
+def check_plotting(verify: bool = True) -> None:
+    """Raise BadValueError unless a plot can be made: ``verify`` is set and matplotlib imports.
+
+    Call it before a long evaluation whose plot is asked for.
+    """
+    if not verify:
+        raise BadValueError("a plot of success rates needs a verified evaluation (--verify)")
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError:
+        raise BadValueError(
+            "plotting needs matplotlib, which is not installed: pip install matplotlib (or analogy[plot])"
+        ) from None
+
+
+def plot_rates(evaluations, path) -> Path:
+    """PNG of success rates by operation (and overall): per evaluation (mode) a top-1 and a fallback bar,
+    with 95 % Wilson intervals as error bars. Needs matplotlib (Agg backend, no display).
+
+    Raises BadValueError if matplotlib is missing or an evaluation was not verified.
+    """
+    evaluations = list(evaluations)
+    check_plotting(verify=bool(evaluations) and all(e.verify for e in evaluations))
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    keys = list(dict.fromkeys(k for e in evaluations for k in (*e.ops, "overall")))
+    series = []
+    for e in evaluations:
+        rates = e.rates()
+        label = f"single {e.single}" if e.mode == "single" else e.mode
+        for kind, name in (("top1", "top-1"), ("with_fallback", "with fallback")):
+            series.append((f"{label}, {name}", [rates.get(k, {}).get(kind) for k in keys]))
+    figure = Figure(figsize=(max(5.0, 1.6 * len(keys) + 1.0), 4.0), dpi=100)
+    FigureCanvasAgg(figure)
+    axes = figure.add_subplot(1, 1, 1)
+    width = 0.8 / len(series)
+    for i, (label, rates) in enumerate(series):
+        xs = [j + (i - (len(series) - 1) / 2) * width for j in range(len(keys))]
+        ys = [r.rate if r is not None and r.rate is not None else 0.0 for r in rates]
+        low = [y - r.lo if r is not None and r.n else 0.0 for y, r in zip(ys, rates)]
+        high = [r.hi - y if r is not None and r.n else 0.0 for y, r in zip(ys, rates)]
+        axes.bar(xs, ys, width=width, label=label, yerr=[low, high], capsize=3)
+    axes.set_xticks(range(len(keys)), keys)
+    axes.set_ylim(0.0, 1.05)
+    axes.set_ylabel("success rate (95% Wilson interval)")
+    n = max(len(e.scenes) for e in evaluations)
+    axes.set_title(f"Success rates over {n} scenes" + (" (partial)" if any(e.partial for e in evaluations) else ""))
+    axes.legend(fontsize="small", loc="upper right")
+    figure.tight_layout()
+    path = Path(path)
+    try:
+        figure.savefig(path, format="png")
+    except OSError as exc:
+        raise BadValueError(f"cannot write the plot {path}: {exc.strerror or exc}") from None
+    return path

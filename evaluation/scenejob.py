@@ -1,0 +1,129 @@
+"""One scene of a batch: load it, solve it with its knowledge and, with ``verify``, check it in physics.
+
+:func:`run_scene` is a pure function of (job, knowledge, settings) plus the
+files they name, so any process can run it. Per operation it records the
+analogy's choice (the rank-1 candidate: its source example, rotation and
+score) and, with ``verify``, what physics made of the candidates tried in rank
+order until one succeeded (:func:`pipeline.verify`, verify_all=False):
+
+- ``rank``                  the candidate rank (1-based, as ``solve`` prints it)
+                            of the first success, None if none succeeded;
+- ``top1_success``          rank == 1: the top-ranked candidate had a suggestion
+                            for this operation and it worked (a top candidate
+                            without one, "none", is a failure of the top-1);
+- ``success_with_fallback`` any candidate worked;
+- ``trials``                suggestions simulated; ``seconds`` their wall time.
+
+Without ``verify`` the success fields are None. A scene that cannot be
+evaluated (a task file or scene that does not load, a static target, no goal,
+no knowledge left for it, an unstable world, a goal that already holds) gives a
+row with ``error`` set; anything that is not an AnalogyError is a bug and
+propagates.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+from analogy.constants import DEFAULTS
+from analogy.errors import AnalogyError
+from analogy.task import load_task, require_goal
+from pipeline.options import SolveOptions
+from pipeline.problem import load_problem
+from pipeline.solving import solve
+from pipeline.verifying import verify
+
+from .modes import Knowledge, SceneJob
+from .records import OpResult, SceneResult
+
+
+@dataclass(frozen=True)
+class Settings:
+    """What every scene job needs besides its task and knowledge (plain data).
+
+    verify  : simulate the candidates with fallback
+    ops     : operations, in OPERATIONS order
+    options : how targets are matched (:class:`pipeline.options.SolveOptions`)
+    """
+
+    verify: bool = False
+    ops: tuple[str, ...] = DEFAULTS.ops
+    options: SolveOptions = SolveOptions()
+
+
+def run_scene(job: SceneJob, knowledge: Knowledge, settings: Settings) -> tuple[int, SceneResult]:
+    """Evaluate one scene (see the module docstring); returns (job.index, SceneResult)."""
+    start = time.perf_counter()
+    result = _scene(job, knowledge, settings)
+    return job.index, dataclasses.replace(result, seconds=time.perf_counter() - start)
+
+
+def _scene(job: SceneJob, knowledge: Knowledge, settings: Settings) -> SceneResult:
+    path = Path(job.path)
+    examples = knowledge.examples()
+    if job.examples is not None:
+        examples = [examples[i] for i in job.examples]
+    row = dict(scene=path.stem, family=None, path=job.path, target=None, knowledge=len(examples))
+    failed = _empty_ops(settings)
+    try:
+        task = load_task(path)
+        row.update(scene=task.scene_file.stem, family=_family(task), target=task.target)
+        problem = load_problem(task.scene_file, task=task)
+        require_goal(task)
+    except AnalogyError as exc:
+        return SceneResult(**row, ops=failed, error=str(exc))
+    if not examples:
+        return SceneResult(**row, ops=failed, error="no knowledge for this scene: no example to solve it with")
+    try:
+        solution = solve(problem, examples, settings.options)
+    except AnalogyError as exc:
+        return SceneResult(**row, ops=failed, error=str(exc))
+    choices = {op: _choice(solution, op) for op in settings.ops}
+    if not settings.verify:
+        return SceneResult(**row, ops=choices)
+    try:
+        verified = verify(problem, solution, ops=settings.ops, verify_all=False)
+    except AnalogyError as exc:
+        ops = {op: dataclasses.replace(c, top1_success=False, success_with_fallback=False) for op, c in choices.items()}
+        return SceneResult(**row, ops=ops, error=str(exc))
+    ops = {}
+    for op, choice in choices.items():
+        trials = [t for t in verified.trials if t.op == op]
+        first = verified.first_success[op]
+        rank = None if first is None else first.candidate.rank
+        ops[op] = dataclasses.replace(
+            choice, top1_success=rank == 1, success_with_fallback=first is not None, rank=rank, trials=len(trials),
+            seconds=sum((t.result.wall_s for t in trials), 0.0),
+            success_source=None if first is None else first.candidate.example.scene,
+        )  # fmt: skip
+    return SceneResult(**row, ops=ops)
+
+
+def _empty_ops(settings: Settings) -> dict:
+    flag = False if settings.verify else None
+    return {op: OpResult(top1_success=flag, success_with_fallback=flag) for op in settings.ops}
+
+
+def _choice(solution, op: str) -> OpResult:
+    """The analogy's choice for ``op``: the rank-1 candidate (success fields None)."""
+    if not solution.candidates:
+        return OpResult()
+    top = solution.candidates[0]
+    return OpResult(
+        top1_source=top.example.scene,
+        top1_example_id=top.example.id,
+        top1_rotation=top.rotation,
+        top1_score=float(round(top.score, 9)),
+        top1_suggested=top.suggestions.get(op) is not None,
+        candidates=sum(1 for c in solution.candidates if c.suggestions.get(op) is not None),
+    )
+
+
+def _family(task) -> str | None:
+    meta = task.extra.get("meta")
+    if isinstance(meta, dict) and isinstance(meta.get("family"), str):
+        return meta["family"]
+    return None
