@@ -25,7 +25,7 @@ from .stats import Rate
 CSV_COLUMNS: tuple[str, ...] = (
     "scene", "family", "path", "target", "op", "top1_success", "success_with_fallback", "rank", "trials",
     "seconds", "top1_source", "top1_example_id", "top1_rotation", "top1_score", "top1_suggested", "candidates",
-    "success_source", "knowledge", "error",
+    "success_source", "knowledge", "error", "error_type",
 )  # fmt: skip
 #: Columns of the Markdown scene table.
 MD_COLUMNS: tuple[str, ...] = (
@@ -42,7 +42,7 @@ def _flat_row(s: SceneResult, op: str) -> dict:
         "trials": r.trials, "seconds": round(r.seconds, 6), "top1_source": r.top1_source,
         "top1_example_id": r.top1_example_id, "top1_rotation": r.top1_rotation, "top1_score": r.top1_score,
         "top1_suggested": r.top1_suggested, "candidates": r.candidates, "success_source": r.success_source,
-        "knowledge": s.knowledge, "error": s.error,
+        "knowledge": s.knowledge, "error": s.error, "error_type": s.error_type,
     }  # fmt: skip
 
 

@@ -76,6 +76,9 @@ class SceneResult:
     knowledge : how many examples the scene was solved with
     ops       : op -> OpResult, in the evaluation's operation order
     error     : why the scene could not be (fully) evaluated, or None
+    error_type: the kind of that error: an input error's class (``SceneFileError``,
+                ``UnstableSceneError``, ...) or, for a failure of the engine itself,
+                the exception's class (``LinAlgError``); None without error
     seconds   : wall time of the whole job (load, solve, world, trials)
     """
 
@@ -86,10 +89,11 @@ class SceneResult:
     knowledge: int
     ops: dict
     error: str | None = None
+    error_type: str | None = None
     seconds: float = field(default=0.0, compare=False)
 
     def to_dict(self, timings: bool = True) -> dict:
-        """{"scene", "family", "path", "target", "knowledge", "error", ["seconds"], op: {...}, ...}."""
+        """{"scene", "family", "path", "target", "knowledge", "error", "error_type", ["seconds"], op: {...}, ...}."""
         data = {
             "scene": self.scene,
             "family": self.family,
@@ -97,6 +101,7 @@ class SceneResult:
             "target": self.target,
             "knowledge": self.knowledge,
             "error": self.error,
+            "error_type": self.error_type,
         }
         if timings:
             data["seconds"] = round(self.seconds, 6)

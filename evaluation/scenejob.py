@@ -17,13 +17,16 @@ order until one succeeded (:func:`pipeline.verify`, verify_all=False):
 Without ``verify`` the success fields are None. A scene that cannot be
 evaluated (a task file or scene that does not load, a static target, no goal,
 no knowledge left for it, an unstable world, a goal that already holds) gives a
-row with ``error`` set; anything that is not an AnalogyError is a bug and
-propagates.
+row with ``error`` and ``error_type`` set. So does any other failure of one
+scene (a bug, a numerical error deep in a library): it is logged with its
+traceback, recorded on that scene with its type and message, and the suite goes
+on. Only Ctrl-C (KeyboardInterrupt) and the like stop a batch.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import logging
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -38,6 +41,8 @@ from pipeline.verifying import verify
 
 from .modes import Knowledge, SceneJob
 from .records import OpResult, SceneResult
+
+log = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True)
@@ -57,8 +62,18 @@ class Settings:
 def run_scene(job: SceneJob, knowledge: Knowledge, settings: Settings) -> tuple[int, SceneResult]:
     """Evaluate one scene (see the module docstring); returns (job.index, SceneResult)."""
     start = time.perf_counter()
-    result = _scene(job, knowledge, settings)
+    try:
+        result = _scene(job, knowledge, settings)
+    except Exception as exc:  # one scene's failure must not end the suite: record it on the scene
+        log.error("scene %s failed", job.path, exc_info=True)
+        result = SceneResult(scene=Path(job.path).stem, family=None, path=job.path, target=None,
+                             knowledge=0, ops=_empty_ops(settings), error=f"internal error: {exc}",
+                             error_type=type(exc).__name__)
     return job.index, dataclasses.replace(result, seconds=time.perf_counter() - start)
+
+
+def _failed(row: dict, ops: dict, exc: AnalogyError) -> SceneResult:
+    return SceneResult(**row, ops=ops, error=str(exc), error_type=type(exc).__name__)
 
 
 def _scene(job: SceneJob, knowledge: Knowledge, settings: Settings) -> SceneResult:
@@ -74,13 +89,14 @@ def _scene(job: SceneJob, knowledge: Knowledge, settings: Settings) -> SceneResu
         problem = load_problem(task.scene_file, task=task)
         require_goal(task)
     except AnalogyError as exc:
-        return SceneResult(**row, ops=failed, error=str(exc))
+        return _failed(row, failed, exc)
     if not examples:
-        return SceneResult(**row, ops=failed, error="no knowledge for this scene: no example to solve it with")
+        return SceneResult(**row, ops=failed, error="no knowledge for this scene: no example to solve it with",
+                           error_type="NoKnowledge")
     try:
         solution = solve(problem, examples, settings.options)
     except AnalogyError as exc:
-        return SceneResult(**row, ops=failed, error=str(exc))
+        return _failed(row, failed, exc)
     choices = {op: _choice(solution, op) for op in settings.ops}
     if not settings.verify:
         return SceneResult(**row, ops=choices)
@@ -88,7 +104,7 @@ def _scene(job: SceneJob, knowledge: Knowledge, settings: Settings) -> SceneResu
         verified = verify(problem, solution, ops=settings.ops, verify_all=False)
     except AnalogyError as exc:
         ops = {op: dataclasses.replace(c, top1_success=False, success_with_fallback=False) for op, c in choices.items()}
-        return SceneResult(**row, ops=ops, error=str(exc))
+        return _failed(row, ops, exc)
     ops = {}
     for op, choice in choices.items():
         trials = [t for t in verified.trials if t.op == op]

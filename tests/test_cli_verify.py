@@ -152,3 +152,11 @@ def test_solve_verify_on_every_shipped_scene_with_the_shipped_knowledge(capsys, 
     # Each reported success is a trial that succeeded, with that rank.
     for op, r in successes.items():
         assert any(t["op"] == op and t["rank"] == r["rank"] and t["success"] for t in data["trials"])
+
+
+def test_render_into_a_file_is_refused_before_anything_is_simulated(capsys, kb, tmp_path):
+    taken = tmp_path / "not-a-folder"
+    taken.write_text("")
+    code, out, err = cli(capsys, "solve", SCENES / "bread.obj", "--kb", kb, "--verify", "--render", taken)
+    assert code == 2 and out == ""
+    assert err.startswith("error: cannot write images into") and len(err.strip().splitlines()) == 1

@@ -244,10 +244,35 @@ def test_error_rows_count_as_failures(tmp_path):
     assert "static furniture" in errors[0]
     assert "no goal" in errors[1]
     assert errors[2] is None
+    assert [s.error_type for s in result.scenes] == ["TaskFileError", "NoGoalError", None]
     assert [s.ops["pull"].success_with_fallback for s in result.scenes] == [False, False, True]
     assert result.summary()["pull"]["with_fallback"][:2] == [1, 3]
     assert result.summary()["pull"]["errors"] == 2
     assert "error: " in text_table(result)
+
+
+def test_a_scene_that_breaks_the_engine_is_recorded_and_the_suite_goes_on(monkeypatch, caplog):
+    """Any failure of one scene (here a numerical error injected into its solve) is that scene's row."""
+    import numpy as np
+
+    import evaluation.scenejob
+
+    real_solve = evaluation.scenejob.solve
+
+    def solve(problem, examples, options):
+        if problem.scene.name == "bread-2":
+            raise np.linalg.LinAlgError("SVD did not converge")
+        return real_solve(problem, examples, options)
+
+    monkeypatch.setattr(evaluation.scenejob, "solve", solve)
+    result = evaluate([SCENES / "bread.toml", SCENES / "bread-2.toml", SCENES / "cans-shelf.toml"], verify=True,
+                      ops="pull")
+    broken = result.scenes[1]
+    assert broken.error == "internal error: SVD did not converge" and broken.error_type == "LinAlgError"
+    assert broken.ops["pull"].success_with_fallback is False
+    assert [s.error for s in (result.scenes[0], result.scenes[2])] == [None, None]
+    assert result.summary()["pull"]["errors"] == 1 and not result.partial
+    assert "scene" in caplog.text and "LinAlgError" in caplog.text  # logged with its traceback
 
 
 # ----------------------------------------------------------------------------- outputs
