@@ -112,15 +112,20 @@ def solve(
 
 
 def _transfer_all(example: Example, rotation: int, scene: Scene, obj, box: Box) -> dict:
-    """op -> Suggestion (or None) for one candidate; surface points in one batch."""
+    """op -> Suggestion (or None) for one candidate: each taught operation carried onto the target."""
     moved = {}
     for op in OPERATIONS:
         taught = example.operations.get(op)
-        if taught is None:
-            moved[op] = None
-            continue
-        moved[op] = transfer_to_scene(taught.point, taught.vector, example.box, example.up, box, scene.up, rotation)
-    present = [op for op in OPERATIONS if moved[op] is not None]
+        moved[op] = None if taught is None else transfer_to_scene(
+            taught.point, taught.vector, example.box, example.up, box, scene.up, rotation
+        )
+    return suggestions_on_mesh(moved, obj)
+
+
+def suggestions_on_mesh(moved: dict, obj) -> dict:
+    """op -> Suggestion (or None) from op -> (point, vector) (or None), each point moved onto ``obj``'s
+    mesh (scene units and frame); the surface points are found in one batch."""
+    present = [op for op in OPERATIONS if moved.get(op) is not None]
     surface = closest_surface_points(np.array([moved[op][0] for op in present]), obj.vertices, obj.faces) if present else []
     result = {op: None for op in OPERATIONS}
     for op, snapped in zip(present, surface):

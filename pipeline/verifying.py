@@ -19,8 +19,7 @@ from typing import TYPE_CHECKING
 from analogy.constants import DEFAULTS
 from analogy.errors import BadValueError
 from analogy.examples import OPERATIONS, Example, Operation, example_of
-from analogy.solve import Candidate, Solution, Suggestion, solution_to_dict
-from analogy.transfer import closest_surface_points
+from analogy.solve import Candidate, Solution, solution_to_dict, suggestions_on_mesh
 from sim.params import ActionParams, CheckParams, PhysicsParams
 
 from .problem import Problem
@@ -153,14 +152,8 @@ def taught_solution(problem: Problem, example: Example) -> Solution:
     """A taught example as the one candidate of its own scene: rank 1, rotation ``i``, its points
     moved onto the target's mesh, as :func:`verify` simulates them."""
     obj = problem.scene.object(example.target)
-    suggestions = {}
-    for op in OPERATIONS:
-        taught = example.operations.get(op)
-        if taught is None:
-            suggestions[op] = None
-            continue
-        surface = closest_surface_points(taught.point[None], obj.vertices, obj.faces)[0]
-        suggestions[op] = Suggestion(point=taught.point, surface_point=surface, vector=taught.vector)
+    taught = {op: None if o is None else (o.point, o.vector) for op, o in example.operations.items()}
+    suggestions = suggestions_on_mesh(taught, obj)
     candidate = Candidate(rank=1, example=example, rotation="i", score=float("nan"), example_rank=1,
                           rotation_rank=1, suggestions=suggestions)
     return Solution(problem.scene, example.target, obj.box, example.levels, example.fractions,
