@@ -398,6 +398,7 @@ def cmd_eval(args) -> int:
         args.suite, kb_path=args.kb, mode=mode, single=args.single, verify=args.verify, ops=args.ops,
         workers=args.workers, executor=args.executor, scheduler=args.scheduler,
         progress=Progress("eval", args.quiet or args.json), options=_solve_options(args),
+        baselines=args.baseline or (), budget=args.budget,
     )
     timings = not args.no_timings
     sys.stdout.write(to_json(evaluation, timings) if args.json else text_table(evaluation))
@@ -577,6 +578,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--kb", metavar="FILE", help="knowledge base the examples come from (default: the shipped one)")
     p.add_argument("--verify", action="store_true", help="simulate the suggestions in pybullet, with fallback")
     _ops_option(p, "evaluate")
+    p.add_argument("--baseline", metavar="LIST",
+                   help="run no-knowledge baselines beside the analogy, on the same scenes in the same run: "
+                        "fixed (a two-line rule), random (--budget random actions per operation), search (a dense "
+                        "sweep of a few hundred actions: can the operation work at all?); e.g. fixed,random,search")
+    p.add_argument("--budget", type=int, metavar="N",
+                   help="most trials per operation for the analogy, and the random baseline's samples "
+                        "(default: top-scenes x top-rotations)")
     p.add_argument("--workers", type=int, default=1, metavar="N", help="worker processes (default 1)")
     p.add_argument("--executor", choices=("local", "dask"), default="local",
                    help="local processes (default) or a Dask cluster (needs the dask extra)")

@@ -23,9 +23,12 @@ from __future__ import annotations
 import logging
 
 from analogy.constants import DEFAULTS
+from analogy.errors import BadValueError
 from pipeline.knowledge import knowledge_path, open_knowledge
 from pipeline.options import SolveOptions
-from pipeline.verifying import check_ops
+from pipeline.verifying import check_budget, check_ops
+
+from .baselines import check_baselines
 
 from .executors import check_executor, check_workers, run_dask, run_local, run_pool
 from .modes import Knowledge, check_mode, jobs_for_mode
@@ -48,6 +51,8 @@ def evaluate(
     scheduler=None,
     progress=None,
     options: SolveOptions | None = None,
+    baselines=(),
+    budget: int | None = None,
 ) -> Evaluation:
     """Evaluate a suite (see the module docstring); returns an Evaluation.
 
@@ -60,12 +65,19 @@ def evaluate(
     executor     "local" or "dask" (``scheduler``: a Dask scheduler address or a distributed.Client)
     progress     progress(done, total) after each scene; may raise KeyboardInterrupt to stop
     options      contact analysis, scorer and candidates, as for ``solve`` (:class:`SolveOptions`)
+    baselines    names of :mod:`evaluation.baselines` to run beside the analogy (needs ``verify``)
+    budget       most trials per operation for the analogy, and the random baseline's samples;
+                 None: top_scenes x top_rotations, every candidate
 
     Raises BadValueError for bad arguments, a missing knowledge base, leave-one-out
     without examples of some scenes, a missing optional dependency (dask).
     """
     options = options or SolveOptions()
-    settings = Settings(bool(verify), check_ops(ops), options)
+    baselines = check_baselines(baselines)
+    if baselines and not verify:
+        raise BadValueError("baselines are measured in physics: add --verify")
+    budget = check_budget(budget) or options.top_scenes * options.top_rotations
+    settings = Settings(bool(verify), check_ops(ops), options, baselines, budget)
     mode, executor, workers = check_mode(mode, single), check_executor(executor, scheduler), check_workers(workers)
     paths = collect_suite(suite_paths)
     kb_file = knowledge_path(kb_path)
@@ -96,5 +108,7 @@ def evaluate(
         mode=mode, ops=settings.ops, verify=settings.verify, scenes=tuple(results[i] for i in sorted(results)),
         partial=partial, total=len(jobs), kb=str(kb_file), single=single if mode == "single" else None,
         settings={"top_scenes": options.top_scenes, "top_rotations": options.top_rotations,
-                  "contact": options.contact, "tolerance": options.tolerance, "scorer": str(options.scorer)},
+                  "contact": options.contact, "tolerance": options.tolerance, "scorer": str(options.scorer),
+                  "budget": budget},
+        baselines=baselines,
     )  # fmt: skip

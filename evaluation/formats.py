@@ -23,7 +23,7 @@ from .stats import Rate
 
 #: Columns of :func:`to_csv`, one row per (scene, operation).
 CSV_COLUMNS: tuple[str, ...] = (
-    "scene", "family", "path", "target", "op", "top1_success", "success_with_fallback", "rank", "trials",
+    "scene", "family", "path", "target", "op", "method", "top1_success", "success_with_fallback", "rank", "trials",
     "seconds", "top1_source", "top1_example_id", "top1_rotation", "top1_score", "top1_suggested", "candidates",
     "success_source", "knowledge", "error", "error_type",
 )  # fmt: skip
@@ -34,10 +34,10 @@ MD_COLUMNS: tuple[str, ...] = (
 )  # fmt: skip
 
 
-def _flat_row(s: SceneResult, op: str) -> dict:
-    r = s.ops[op]
+def _flat_row(s: SceneResult, op: str, method: str = "analogy") -> dict:
+    r = s.results(method)[op]
     return {
-        "scene": s.scene, "family": s.family, "path": s.path, "target": s.target, "op": op,
+        "scene": s.scene, "family": s.family, "path": s.path, "target": s.target, "op": op, "method": method,
         "top1_success": r.top1_success, "success_with_fallback": r.success_with_fallback, "rank": r.rank,
         "trials": r.trials, "seconds": round(r.seconds, 6), "top1_source": r.top1_source,
         "top1_example_id": r.top1_example_id, "top1_rotation": r.top1_rotation, "top1_score": r.top1_score,
@@ -61,9 +61,10 @@ def to_csv(evaluation: Evaluation, timings: bool = True) -> str:
     columns = [c for c in CSV_COLUMNS if timings or c != "seconds"]
     writer.writerow(columns)
     for s in evaluation.scenes:
-        for op in evaluation.ops:
-            row = _flat_row(s, op)
-            writer.writerow([_csv_value(row[c]) for c in columns])
+        for method in ("analogy", *evaluation.baselines):
+            for op in evaluation.ops:
+                row = _flat_row(s, op, method)
+                writer.writerow([_csv_value(row[c]) for c in columns])
     return buffer.getvalue()
 
 
@@ -85,6 +86,13 @@ def to_markdown(evaluation: Evaluation, timings: bool = True) -> str:
         for family in evaluation.families():
             lines += ["", f"### Family {family}", ""]
             lines += _md_rates(evaluation.rates([s for s in evaluation.scenes if s.family == family]))
+        for name in evaluation.baselines:
+            lines += ["", f"## Baseline {name} (same scenes, same physics)", ""]
+            lines += _md_rates(evaluation.rates(method=name))
+        if evaluation.possible_rates() is not None:
+            for method in ("analogy", *evaluation.baselines):
+                lines += ["", f"## {method}: over the scenes where search reached the goal with the operation", ""]
+                lines += _md_rates(evaluation.possible_rates(method))
         lines.append("")
     return "\n".join(lines)
 
@@ -174,6 +182,14 @@ def text_table(e: Evaluation) -> str:
         for family in e.families():
             lines.append(f"family {family}:")
             lines += _text_rates(e.rates([s for s in e.scenes if s.family == family]), "  ")
+        for name in e.baselines:
+            lines.append(f"baseline {name} (budget {e.settings.get('budget')}):" if name == "random" else f"baseline {name}:")
+            lines += _text_rates(e.rates(method=name), "  ")
+        if e.possible_rates() is not None:
+            lines.append("over the scenes where search reached the goal with the operation:")
+            for method in ("analogy", *e.baselines):
+                lines.append(f"  {method}:")
+                lines += _text_rates(e.possible_rates(method), "    ")
     return "\n".join(lines) + "\n"
 
 

@@ -23,8 +23,8 @@ def check_plotting(verify: bool = True) -> None:
 
 
 def plot_rates(evaluations, path) -> Path:
-    """PNG of success rates by operation (and overall): per evaluation (mode) a top-1 and a fallback bar,
-    with 95 % Wilson intervals as error bars. Needs matplotlib (Agg backend, no display).
+    """PNG of success rates by operation (and overall, and any operation): per evaluation (mode) and
+    per baseline run beside it a top-1 and a fallback bar, with 95 % Wilson intervals as error bars. Needs matplotlib (Agg backend, no display).
 
     Raises BadValueError if matplotlib is missing or an evaluation was not verified.
     """
@@ -33,14 +33,16 @@ def plot_rates(evaluations, path) -> Path:
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    keys = list(dict.fromkeys(k for e in evaluations for k in (*e.ops, "overall")))
+    keys = list(dict.fromkeys(k for e in evaluations for k in (*e.ops, "overall", "any")))
     series = []
     for e in evaluations:
-        rates = e.rates()
-        label = f"single {e.single}" if e.mode == "single" else e.mode
-        for kind, name in (("top1", "top-1"), ("with_fallback", "with fallback")):
-            series.append((f"{label}, {name}", [rates.get(k, {}).get(kind) for k in keys]))
-    figure = Figure(figsize=(max(5.0, 1.6 * len(keys) + 1.0), 4.0), dpi=100)
+        mode = f"single {e.single}" if e.mode == "single" else e.mode
+        for method in ("analogy", *e.baselines):
+            rates = e.rates(method=method)
+            label = f"analogy ({mode})" if method == "analogy" else f"{method} baseline"
+            for kind, name in (("top1", "top-1"), ("with_fallback", "with fallback")):
+                series.append((f"{label}, {name}", [rates.get(k, {}).get(kind) for k in keys]))
+    figure = Figure(figsize=(max(5.0, 1.6 * len(keys) + 1.0) + (2.5 if len(series) > 2 else 0.0), 4.0), dpi=100)
     FigureCanvasAgg(figure)
     axes = figure.add_subplot(1, 1, 1)
     width = 0.8 / len(series)
@@ -55,7 +57,7 @@ def plot_rates(evaluations, path) -> Path:
     axes.set_ylabel("success rate (95% Wilson interval)")
     n = max(len(e.scenes) for e in evaluations)
     axes.set_title(f"Success rates over {n} scenes" + (" (partial)" if any(e.partial for e in evaluations) else ""))
-    axes.legend(fontsize="small", loc="upper right")
+    axes.legend(fontsize="small", loc="upper left", bbox_to_anchor=(1.01, 1.0))
     figure.tight_layout()
     path = Path(path)
     try:

@@ -80,6 +80,7 @@ class SceneResult:
                 ``UnstableSceneError``, ...) or, for a failure of the engine itself,
                 the exception's class (``LinAlgError``); None without error
     seconds   : wall time of the whole job (load, solve, world, trials)
+    baselines : baseline name -> {op: OpResult}, the baselines run on this scene
     """
 
     scene: str
@@ -91,6 +92,13 @@ class SceneResult:
     error: str | None = None
     error_type: str | None = None
     seconds: float = field(default=0.0, compare=False)
+    baselines: dict = field(default_factory=dict)
+
+    def results(self, method: str = "analogy") -> dict:
+        """op -> OpResult of the analogy or of a baseline (failures where that baseline did not run)."""
+        if method == "analogy":
+            return self.ops
+        return self.baselines.get(method) or {op: OpResult(False, False) for op in self.ops}
 
     def to_dict(self, timings: bool = True) -> dict:
         """{"scene", "family", "path", "target", "knowledge", "error", "error_type", ["seconds"], op: {...}, ...}."""
@@ -107,6 +115,9 @@ class SceneResult:
             data["seconds"] = round(self.seconds, 6)
         for op, result in self.ops.items():
             data[op] = result.to_dict(timings)
+        data["baselines"] = {
+            name: {op: r.to_dict(timings) for op, r in ops.items()} for name, ops in self.baselines.items()
+        }
         return data
 
 
@@ -122,7 +133,8 @@ class Evaluation:
     total    : scenes in the suite
     kb       : the knowledge base the examples came from
     single   : the scene name of mode "single", else None
-    settings : top_scenes, top_rotations, contact, scorer
+    settings : top_scenes, top_rotations, contact, scorer, budget
+    baselines: the baselines run beside the analogy (evaluation.baselines), in order
     """
 
     mode: str
@@ -134,39 +146,59 @@ class Evaluation:
     kb: str = ""
     single: str | None = None
     settings: dict = field(default_factory=dict)
+    baselines: tuple[str, ...] = ()
 
     # -- numbers ------------------------------------------------------------------------------
 
-    def rates(self, scenes=None, z: float = Z95) -> dict | None:
-        """{op: {"top1": Rate, "with_fallback": Rate, "errors": n}, "overall": {...}}, None without verify.
+    def rates(self, scenes=None, z: float = Z95, method: str = "analogy") -> dict | None:
+        """{op: {"top1": Rate, "with_fallback": Rate, "errors": n}, "overall": {...}, "any": {...}}.
 
-        ``overall`` pools every (scene, operation) pair. Error rows count as
-        failures.
+        ``method`` is "analogy" or a baseline's name. ``overall`` pools every
+        (scene, operation) pair; ``any`` counts the scenes where at least one
+        operation reached the goal (top-1: with its first try). Error rows count
+        as failures. None without verification.
         """
         if not self.verify:
             return None
         scenes = self.scenes if scenes is None else scenes
+        errors = [s.error for s in scenes]
         out = {}
         for op in self.ops:
-            out[op] = _rates([s.ops[op] for s in scenes], [s.error for s in scenes], z)
-        rows = [s.ops[op] for s in scenes for op in self.ops]
-        out["overall"] = _rates(rows, [s.error for s in scenes for _ in self.ops], z)
+            out[op] = _rates([s.results(method)[op] for s in scenes], errors, z)
+        rows = [s.results(method)[op] for s in scenes for op in self.ops]
+        out["overall"] = _rates(rows, [e for e in errors for _ in self.ops], z)
+        out["any"] = _rates([_any(s.results(method), self.ops) for s in scenes], errors, z)
+        return out
+
+    def possible_rates(self, method: str = "analogy", z: float = Z95) -> dict | None:
+        """Per operation, the rates over the scenes where the ``search`` baseline reached the goal with it
+        (where the operation can work at all); None unless search ran."""
+        if not self.verify or "search" not in self.baselines:
+            return None
+        out = {}
+        for op in self.ops:
+            possible = [s for s in self.scenes if s.results("search")[op].success_with_fallback]
+            out[op] = _rates([s.results(method)[op] for s in possible], [s.error for s in possible], z)
         return out
 
     def families(self) -> list[str]:
         """Scene families present (generated scenes), sorted."""
         return sorted({s.family for s in self.scenes if s.family is not None})
 
-    def summary(self) -> dict:
-        """{op: {"top1": [k, n, lo, hi], "with_fallback": [...], "errors": e}, "overall": {...}}.
+    def summary(self, method: str = "analogy") -> dict:
+        """{op: {"top1": [k, n, lo, hi], "with_fallback": [...], "errors": e}, "overall": {...}, "any": {...},
+        "possible": {op: {...}} or None}.
 
         Without verification: the same keys with None for the rates.
         """
-        return _summary_dict(self, self.scenes)
+        data = _summary_dict(self, self.scenes, method)
+        possible = self.possible_rates(method)
+        data["possible"] = None if possible is None else {op: _rate_lists(r) for op, r in possible.items()}
+        return data
 
-    def family_summary(self) -> dict:
+    def family_summary(self, method: str = "analogy") -> dict:
         """family -> the :meth:`summary` of its scenes (generated suites; {} otherwise)."""
-        return {f: _summary_dict(self, [s for s in self.scenes if s.family == f]) for f in self.families()}
+        return {f: _summary_dict(self, [s for s in self.scenes if s.family == f], method) for f in self.families()}
 
     # -- JSON ---------------------------------------------------------------------------------
 
@@ -186,6 +218,9 @@ class Evaluation:
             "scenes": [s.to_dict(timings) for s in self.scenes],
             "summary": self.summary(),
             "families": self.family_summary(),
+            "baselines": {
+                name: {"summary": self.summary(name), "families": self.family_summary(name)} for name in self.baselines
+            },
         }
 
     def title(self) -> str:
@@ -206,20 +241,29 @@ def _rates(results, errors, z) -> dict:
     }
 
 
-def _summary_dict(evaluation: Evaluation, scenes) -> dict:
-    rates = evaluation.rates(scenes)
-    keys = (*evaluation.ops, "overall")
+def _any(results: dict, ops) -> OpResult:
+    """One scene's "any operation" outcome: top-1 if some operation's first try worked."""
+    return OpResult(
+        top1_success=any(results[op].top1_success is True for op in ops),
+        success_with_fallback=any(results[op].success_with_fallback is True for op in ops),
+    )
+
+
+def _rate_lists(rates: dict) -> dict:
+    return {"top1": rates["top1"].as_list(), "with_fallback": rates["with_fallback"].as_list(),
+            "errors": rates["errors"]}  # fmt: skip
+
+
+def _summary_dict(evaluation: Evaluation, scenes, method: str = "analogy") -> dict:
+    rates = evaluation.rates(scenes, method=method)
+    keys = (*evaluation.ops, "overall", "any")
     if rates is None:
         errors = sum(1 for s in scenes if s.error is not None)
         return {
             k: {"top1": None, "with_fallback": None, "errors": errors * (len(evaluation.ops) if k == "overall" else 1)}
             for k in keys
         }
-    return {
-        k: {"top1": rates[k]["top1"].as_list(), "with_fallback": rates[k]["with_fallback"].as_list(),
-            "errors": rates[k]["errors"]}
-        for k in keys
-    }  # fmt: skip
+    return {k: _rate_lists(rates[k]) for k in keys}
 
 
 __all__ = ["Evaluation", "OpResult", "SceneResult"]

@@ -37,7 +37,9 @@ from analogy.task import load_task, require_goal
 from pipeline.options import SolveOptions
 from pipeline.problem import load_problem
 from pipeline.solving import solve
-from pipeline.verifying import verify
+from pipeline.verifying import open_verifier, verify
+
+from .baselines import baseline_actions
 
 from .modes import Knowledge, SceneJob
 from .records import OpResult, SceneResult
@@ -49,14 +51,18 @@ log = logging.getLogger(__name__)
 class Settings:
     """What every scene job needs besides its task and knowledge (plain data).
 
-    verify  : simulate the candidates with fallback
-    ops     : operations, in OPERATIONS order
-    options : how targets are matched (:class:`pipeline.options.SolveOptions`)
+    verify    : simulate the candidates with fallback
+    ops       : operations, in OPERATIONS order
+    options   : how targets are matched (:class:`pipeline.options.SolveOptions`)
+    baselines : baselines to run beside the analogy (needs ``verify``)
+    budget    : most trials per operation for the analogy; the random baseline's samples
     """
 
     verify: bool = False
     ops: tuple[str, ...] = DEFAULTS.ops
     options: SolveOptions = SolveOptions()
+    baselines: tuple[str, ...] = ()
+    budget: int = DEFAULTS.top_scenes * DEFAULTS.top_rotations
 
 
 def run_scene(job: SceneJob, knowledge: Knowledge, settings: Settings) -> tuple[int, SceneResult]:
@@ -101,7 +107,7 @@ def _scene(job: SceneJob, knowledge: Knowledge, settings: Settings) -> SceneResu
     if not settings.verify:
         return SceneResult(**row, ops=choices)
     try:
-        verified = verify(problem, solution, ops=settings.ops, verify_all=False)
+        verified = verify(problem, solution, ops=settings.ops, verify_all=False, budget=settings.budget)
     except AnalogyError as exc:
         ops = {op: dataclasses.replace(c, top1_success=False, success_with_fallback=False) for op, c in choices.items()}
         return _failed(row, ops, exc)
@@ -115,12 +121,47 @@ def _scene(job: SceneJob, knowledge: Knowledge, settings: Settings) -> SceneResu
             seconds=sum((t.result.wall_s for t in trials), 0.0),
             success_source=None if first is None else first.candidate.example.scene,
         )  # fmt: skip
-    return SceneResult(**row, ops=ops)
+    if not settings.baselines:
+        return SceneResult(**row, ops=ops)
+    try:
+        baselines = _baselines(problem, solution.fractions, settings)
+    except AnalogyError as exc:
+        return _failed(row, ops, exc)
+    return SceneResult(**row, ops=ops, baselines=baselines)
+
+
+def _baselines(problem, fractions, settings: Settings) -> dict:
+    """name -> {op: OpResult}: each baseline's actions simulated in order until one succeeds."""
+    out = {}
+    with open_verifier(problem) as verifier:
+        longest = verifier.actions.stroke_max_mm
+        for name in settings.baselines:
+            out[name] = {}
+            for op in settings.ops:
+                actions = baseline_actions(name, problem.scene, problem.target, fractions, op, settings.budget, longest)
+                out[name][op] = run_actions(verifier, actions)
+    return out
 
 
 def _empty_ops(settings: Settings) -> dict:
     flag = False if settings.verify else None
     return {op: OpResult(top1_success=flag, success_with_fallback=flag) for op in settings.ops}
+
+
+def run_actions(verifier, actions) -> OpResult:
+    """Simulate ``actions`` (evaluation.baselines.Action) in order until one succeeds; its OpResult."""
+    seconds = 0.0
+    for i, action in enumerate(actions, start=1):
+        params = verifier.actions if action.stroke_mm is None else dataclasses.replace(
+            verifier.actions, stroke_mm=action.stroke_mm
+        )
+        result = verifier.trial(action.op, action.point, action.vector, params)
+        seconds += result.wall_s
+        if result.success:
+            return OpResult(top1_success=i == 1, success_with_fallback=True, rank=i, trials=i, seconds=seconds,
+                            candidates=len(actions))
+    return OpResult(top1_success=False, success_with_fallback=False, trials=len(actions), seconds=seconds,
+                    candidates=len(actions))
 
 
 def _choice(solution, op: str) -> OpResult:

@@ -111,6 +111,7 @@ def verify(
     check=None,
     render_dir=None,
     progress=None,
+    budget: int | None = None,
 ) -> VerifiedSolution:
     """Simulate the solution's candidates (see the module docstring).
 
@@ -120,21 +121,20 @@ def verify(
     actions, check : overrides of the action and goal-check parameters (:func:`sim_settings`)
     render_dir : folder for before/after PNGs of every trial (created; checked before simulating)
     progress   : progress(done, total) after each candidate
+    budget     : at most this many trials per operation (None: every candidate may be tried)
     """
     ops = check_ops(ops)
+    budget = check_budget(budget)
     folder = require_render_dir(render_dir)
-    task = dataclasses.replace(problem.task, target=solution.target)
-    settings = sim_settings(task, actions, check)
     jobs = [(c, op) for op in ops for c in solution.candidates if c.suggestions.get(op) is not None]
     trials: list[Trial] = []
     first: dict = {op: None for op in ops}
+    spent = {op: 0 for op in ops}
     images: list[Path] = []
-    from sim.verify import Verifier
-
-    with Verifier(solution.scene, task, physics=settings.physics, actions=settings.actions,
-                  check=settings.check) as verifier:
+    with open_verifier(problem, solution.target, actions, check) as verifier:
         for done, (candidate, op) in enumerate(jobs, start=1):
-            if first[op] is None or verify_all:
+            if (first[op] is None or verify_all) and (budget is None or spent[op] < budget):
+                spent[op] += 1
                 s = candidate.suggestions[op]
                 result = verifier.trial(op, s.surface_point, s.vector)
                 trial = Trial(candidate, op, result)
@@ -146,6 +146,23 @@ def verify(
             if progress is not None:
                 progress(done, len(jobs))
     return VerifiedSolution(solution, ops, tuple(trials), first, tuple(images))
+
+
+def check_budget(budget) -> int | None:
+    """``budget`` if it is None or a whole number >= 1, else BadValueError."""
+    if budget is not None and (isinstance(budget, bool) or not isinstance(budget, int) or budget < 1):
+        raise BadValueError(f"the trial budget must be a whole number >= 1 per operation, got {budget!r}")
+    return budget
+
+
+def open_verifier(problem: Problem, target: str | None = None, actions=None, check=None):
+    """A :class:`sim.verify.Verifier` for the problem's goal on ``target`` (default the problem's):
+    its world built and settled once, for many trials. Use it as a context manager."""
+    from sim.verify import Verifier
+
+    task = dataclasses.replace(problem.task, target=target or problem.target)
+    settings = sim_settings(task, actions, check)
+    return Verifier(problem.scene, task, physics=settings.physics, actions=settings.actions, check=settings.check)
 
 
 def taught_solution(problem: Problem, example: Example) -> Solution:

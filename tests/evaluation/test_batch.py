@@ -178,7 +178,9 @@ def test_without_verify_success_fields_are_null():
             assert row[op]["top1_success"] is None and row[op]["success_with_fallback"] is None
             assert row[op]["rank"] is None and row[op]["trials"] == 0
             assert row[op]["top1_source"] is not None and row[op]["top1_rotation"] is not None
-    assert all(v["top1"] is None and v["with_fallback"] is None for v in data["summary"].values())
+    summary = dict(data["summary"])
+    assert summary.pop("possible") is None  # no search baseline ran
+    assert all(v["top1"] is None and v["with_fallback"] is None for v in summary.values())
     rows = list(csv.DictReader(io.StringIO(to_csv(result))))
     assert rows and all(r["top1_success"] == "" and r["success_with_fallback"] == "" for r in rows)
     with pytest.raises(BadValueError, match="--verify"):
@@ -319,7 +321,7 @@ def test_json_csv_and_markdown_agree(verified):
         assert float(row["top1_score"]) == float(md["top1_score"]) == want["top1_score"]
         assert float(row["seconds"]) == pytest.approx(want["seconds"], abs=1e-6)
         assert row["top1_source"] == md["top1_source"] == want["top1_source"]
-    assert [r["op"] for r in rates] == [*data["ops"], "overall"]
+    assert [r["op"] for r in rates] == [*data["ops"], "overall", "any"]
     for r in rates:
         for kind, k_col, ci_col in (("top1", "top-1 k", "top-1 95% CI"), ("with_fallback", "fallback k", "fallback 95% CI")):
             k, n, lo, hi = data["summary"][r["op"]][kind]
