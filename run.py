@@ -481,6 +481,48 @@ def cmd_build(args) -> int:
     return EXIT_OK
 
 
+# ---------------------------------------------------------------- simulate (one action in physics)
+# Self-contained block: cmd_simulate and _simulate_parser; the logic is sim.simulate.simulate.
+
+
+def cmd_simulate(args) -> int:
+    from sim.simulate import parse_triple, simulate
+
+    point = parse_triple(args.point, "--point")
+    vector = parse_triple(args.vector, "--vector")
+    if args.render is not None and Path(args.render).exists() and not Path(args.render).is_dir():
+        raise UsageError(f"--render {args.render}: not a folder")
+    scene, task = _load(args)
+    if task.target is None:
+        raise UsageError("simulate needs a target: name it in the task file ([task] target)")
+    physics, actions, check = _sim_params(args, task)
+    record = simulate(scene, task, args.op, point, vector, physics=physics, actions=actions, check=check,
+                      render_dir=args.render)
+    if args.json:
+        _emit_json(record)
+    else:
+        mark = "ok" if record["success"] else "FAIL"
+        print(f"{mark}: {record['reason']}")
+        for face, value in record["exposed"].items():
+            print(f"  {face} exposed {value:.2f}")
+    return EXIT_OK if record["success"] else EXIT_FAILED
+
+
+def _simulate_parser(sub) -> None:
+    p = sub.add_parser("simulate", help="perform one push, pull or spatula you give, in physics",
+                       description="Perform one action (scene units and frame) with the physics of solve --verify "
+                                   "and print the verdict: exit 0 when the goal is reached and nothing fell, 1 when "
+                                   "not, 2 for bad input.")
+    _scene_options(p, contact=False)
+    p.add_argument("--op", required=True, choices=("push", "pull", "spatula"), help="the action")
+    p.add_argument("--point", required=True, metavar="X,Y,Z", help="where the effector acts (scene units)")
+    p.add_argument("--vector", required=True, metavar="X,Y,Z", help="direction of the motion (scene frame)")
+    p.add_argument("--json", action="store_true", help="print the trial as one JSON object")
+    p.add_argument("--render", metavar="DIR", help="write before/after PNGs into DIR")
+    _action_options(p)
+    p.set_defaults(func=cmd_simulate)
+
+
 # ---------------------------------------------------------------- parser
 
 
@@ -619,6 +661,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-timings", action="store_true", help="leave wall times out of the files (identical reruns)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_eval)
+
+    _simulate_parser(sub)
 
     from analogy.generate import FAMILIES
 

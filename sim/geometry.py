@@ -297,3 +297,34 @@ def support_extent(half_size, direction) -> float:
     d = np.asarray(direction, dtype=np.float64)
     d = d / np.linalg.norm(d)
     return float(2.0 * np.abs(d) @ np.asarray(half_size, dtype=np.float64))
+
+
+#: A ray whose direction lies within this (sine of the angle) of a triangle's plane misses it.
+PARALLEL_RAY = 1e-9
+
+
+def ray_hits(origins: np.ndarray, direction: np.ndarray, triangles: np.ndarray) -> np.ndarray:
+    """Distance along ``direction`` to the first triangle each ray hits (inf where none).
+
+    origins (k, 3), direction (3,) unit, triangles (m, 3, 3), one frame and unit;
+    both sides of a triangle count (Moller-Trumbore, vectorised over rays x triangles).
+    """
+    o = np.asarray(origins, dtype=np.float64).reshape(-1, 3)
+    d = np.asarray(direction, dtype=np.float64).reshape(3)
+    tri = np.asarray(triangles, dtype=np.float64).reshape(-1, 3, 3)
+    e1 = tri[:, 1] - tri[:, 0]
+    e2 = tri[:, 2] - tri[:, 0]
+    pvec = np.cross(d, e2)  # (m, 3)
+    det = np.einsum("mj,mj->m", e1, pvec)
+    # a ray parallel to a triangle (det ~ 0 relative to the triangle's size) misses it
+    size = np.sqrt(np.einsum("mj,mj->m", e1, e1) * np.einsum("mj,mj->m", e2, e2))
+    ok = np.abs(det) > PARALLEL_RAY * size
+    inv = np.where(ok, 1.0 / np.where(ok, det, 1.0), 0.0)
+    tvec = o[:, None, :] - tri[None, :, 0]  # (k, m, 3)
+    u = np.einsum("kmj,mj->km", tvec, pvec) * inv
+    qvec = np.cross(tvec, e1[None])
+    v = np.einsum("kmj,j->km", qvec, d) * inv
+    t = np.einsum("kmj,mj->km", qvec, e2) * inv
+    eps = 1e-9
+    hit = ok[None] & (u >= -eps) & (v >= -eps) & (u + v <= 1 + eps) & (t >= 0)
+    return np.where(hit, t, np.inf).min(axis=1) if tri.shape[0] else np.full(len(o), np.inf)

@@ -92,9 +92,13 @@ class PhysicsParams:
                        real surfaces. Must be > 0: rays miss convex shapes with
                        margin 0.
     settle_s           seconds the untouched scene is simulated before any trial.
-    settle_mm, settle_deg
-                       an object that moves more than this while settling makes
-                       the scene unstable (floating, overlapping, tipping objects).
+    settle_fraction    an object whose box centre moves more than this fraction of the
+                       scene's diagonal while settling makes the scene unstable
+                       (floating, overlapping, tipping objects): 5e-4, 0.5 mm in a scene
+                       a metre across, 7 m for 1 km cubes on a 10 km floor (Bullet's
+                       contact slop scales with the objects, so an absolute tolerance
+                       calls a kilometre scene unstable after 47 mm).
+    settle_deg         ... or that turns more than this (degrees, scale-free).
     objects            per-object overrides: tuple of (name, ObjectPhysics).
     """
 
@@ -109,7 +113,7 @@ class PhysicsParams:
     margin_mm: float = 0.1
     static_shape: str = "auto"
     settle_s: float = 1.0
-    settle_mm: float = 0.5
+    settle_fraction: float = 5e-4
     settle_deg: float = 0.5
     objects: tuple = ()
 
@@ -122,12 +126,14 @@ class PhysicsParams:
 
     def validate(self) -> str | None:
         """A message saying what is wrong, or None."""
-        for name in ("density", "time_step_s", "margin_mm", "settle_mm", "settle_deg"):
+        for name in ("density", "time_step_s", "margin_mm", "settle_fraction", "settle_deg"):
             if not getattr(self, name) > 0:
                 return f"{name} must be > 0, got {getattr(self, name)!r}"
         for name in ("friction", "rolling_friction", "spinning_friction", "restitution", "settle_s"):
             if not getattr(self, name) >= 0:
                 return f"{name} must be >= 0, got {getattr(self, name)!r}"
+        if self.settle_s > 60.0:
+            return f"settle_s must be at most 60 s (14 400 steps), got {self.settle_s!r}"
         if self.time_step_s > 0.02:
             return f"time_step_s must be at most 0.02 s, got {self.time_step_s!r}"
         if self.static_shape not in STATIC_SHAPES:
@@ -160,9 +166,59 @@ class PhysicsParams:
         return _override(self, overrides)
 
 
+#: Metres per millimetre: every action and check figure is in mm, the world in metres.
+M_PER_MM = 1e-3
+
+#: The longest motion an action may ask for (s): stroke (and lift) at ``speed_mm_s``.
+#: A manipulation stroke takes a second or two; a minute of simulated motion
+#: (14 400 steps) is the most a trial may cost, so --speed 1e-6 is refused
+#: instead of running for hours.
+MAX_MOTION_S = 60.0
+
+#: Documented range of every action parameter: name -> (low, high, low inclusive).
+#: Checked wherever the value is read (task file [actions], command line, Python).
+#: The bounds are generous physical limits of a manipulator, not tuning knobs:
+#: strokes and sizes up to a metre or two (an arm's reach), forces up to 1 kN,
+#: waits up to 10 s, vacuum up to one atmosphere (101.325 kPa).
+ACTION_RANGES = {
+    "stroke_mm": (0.0, 2000.0, False),
+    "stroke_fraction": (0.0, 2.0, False),
+    "pull_stroke_fraction": (0.0, 2.0, False),
+    "stroke_min_mm": (0.0, 2000.0, False),
+    "stroke_max_mm": (0.0, 2000.0, False),
+    "speed_mm_s": (1.0, 5000.0, True),
+    "force_n": (0.0, 1000.0, False),
+    "hold_s": (0.0, 10.0, True),
+    "release_s": (0.0, 10.0, True),
+    "gap_mm": (0.0, 100.0, True),
+    "approach_mm": (0.0, 1000.0, True),
+    "overlap_mm": (0.0, 10.0, False),
+    "attach_mm": (0.0, 100.0, True),
+    "fingertip_radius_mm": (0.0, 100.0, False),
+    "blade_thickness_mm": (0.0, 50.0, False),
+    "blade_edge_mm": (0.0, 50.0, False),
+    "bevel_mm": (0.0, 500.0, False),
+    "blade_sink_mm": (0.0, 50.0, True),
+    "blade_width_mm": (0.0, 2000.0, False),
+    "blade_length_mm": (0.0, 3000.0, False),
+    "lift_mm": (0.0, 1000.0, True),
+    "effector_mass_kg": (0.0, 50.0, False),
+    "fingertip_friction": (0.0, 10.0, True),
+    "blade_friction": (0.0, 10.0, True),
+}
+
+
+def _range_message(name: str, value, low: float, high: float, inclusive: bool, unit: str = "") -> str | None:
+    ok = (low <= value if inclusive else low < value) and value <= high
+    if ok:
+        return None
+    left = "[" if inclusive else "("
+    return f"{name} must be in {left}{low:g}, {high:g}]{unit}, got {value!r}"
+
+
 @dataclass(frozen=True)
 class ActionParams:
-    """The robot actions. Lengths in mm, times in s, forces in N.
+    """The robot actions. Lengths in mm, times in s, forces in N. Ranges: ACTION_RANGES.
 
     stroke_mm          how far the effector travels past the point; None = automatic:
                        stroke_fraction x the target's extent along the vector, clamped
@@ -233,29 +289,26 @@ class ActionParams:
     blade_friction: float = 0.1
 
     def validate(self) -> str | None:
-        """A message saying what is wrong, or None."""
-        positive = (
-            "stroke_fraction", "pull_stroke_fraction", "stroke_min_mm", "stroke_max_mm", "speed_mm_s", "force_n", "fingertip_radius_mm",
-            "blade_thickness_mm", "blade_edge_mm", "bevel_mm", "effector_mass_kg", "overlap_mm",
-        )  # fmt: skip
-        for name in positive:
-            if not getattr(self, name) > 0:
-                return f"{name} must be > 0, got {getattr(self, name)!r}"
-        for name in ("stroke_mm", "blade_width_mm", "blade_length_mm"):
+        """A message saying what is wrong (a value outside its ACTION_RANGES range), or None."""
+        units = {"mm": " mm", "_s": " s", "_n": " N", "kg": " kg"}
+        for name, (low, high, inclusive) in ACTION_RANGES.items():
             value = getattr(self, name)
-            if value is not None and not value > 0:
-                return f"{name} must be > 0 (or left out for automatic), got {value!r}"
-        non_negative = (
-            "hold_s", "release_s", "gap_mm", "approach_mm", "attach_mm", "lift_mm", "blade_sink_mm",
-            "fingertip_friction", "blade_friction",
-        )  # fmt: skip
-        for name in non_negative:
-            if not getattr(self, name) >= 0:
-                return f"{name} must be >= 0, got {getattr(self, name)!r}"
+            if value is None:
+                continue
+            unit = " mm/s" if name == "speed_mm_s" else next((u for suffix, u in units.items() if name.endswith(suffix)), "")
+            message = _range_message(name, value, low, high, inclusive, unit)
+            if message:
+                return message + (" (or left out for automatic)" if name in ("stroke_mm", "blade_width_mm", "blade_length_mm") else "")
         if self.stroke_min_mm > self.stroke_max_mm:
             return f"stroke_min_mm ({self.stroke_min_mm}) is larger than stroke_max_mm ({self.stroke_max_mm})"
         if self.blade_edge_mm > self.blade_thickness_mm:
             return f"blade_edge_mm ({self.blade_edge_mm}) is thicker than blade_thickness_mm ({self.blade_thickness_mm})"
+        longest = (self.stroke_mm if self.stroke_mm is not None else self.stroke_max_mm) + self.lift_mm + self.gap_mm
+        if longest / self.speed_mm_s > MAX_MOTION_S:
+            return (
+                f"speed_mm_s {self.speed_mm_s:g} is too slow: a stroke of {longest:g} mm would take "
+                f"{longest / self.speed_mm_s:.3g} s (at most {MAX_MOTION_S:g} s)"
+            )
         return None
 
     def stroke_for(self, extent_mm: float, op: str = "push") -> float:
@@ -433,4 +486,4 @@ def _override(params, overrides: dict):
     return result
 
 
-__all__ = ["ActionParams", "CheckParams", "ObjectPhysics", "PhysicsParams"]
+__all__ = ["ACTION_RANGES", "M_PER_MM", "ActionParams", "CheckParams", "ObjectPhysics", "PhysicsParams"]

@@ -25,7 +25,8 @@ principal axes. :meth:`World.pose` converts back: the rigid motion
 are now, ``v' = R v + t`` in scene units and the scene frame.
 
 Building settles the scene (``settle_s``) and measures how far every object
-moved; more than ``settle_mm`` / ``settle_deg`` raises UnstableSceneError
+moved; more than ``settle_fraction`` of the scene's diagonal or ``settle_deg``
+raises UnstableSceneError
 naming the objects (``strict=False`` keeps the world and reports ``drift``).
 The settled state is saved; :meth:`World.reset` restores it (pybullet
 ``restoreState``), which is cheap and gives the same result as a fresh world.
@@ -43,6 +44,7 @@ from pathlib import Path
 import numpy as np
 
 from analogy.frames import FACE_INDEX, UNITS, scene_normals
+from analogy.errors import TaskFileError
 from analogy.scene import Scene, SceneObject
 from analogy.task import Task, check_task
 
@@ -69,6 +71,9 @@ def object_group(index: int) -> int:
     """Collision group bit of the non-target object at ``index`` in the file."""
     return 1 << (2 + index % _OBJECT_BITS)
 
+
+#: Standard gravity (m/s^2), along -up.
+GRAVITY_M_S2 = 9.81
 
 #: Mass of each extra link of a decomposed (concave) body, as a fraction of
 #: the body's mass: the base carries the real mass and inertia, links only carry
@@ -131,9 +136,10 @@ class World:
     def __init__(self, scene: Scene, task: Task, physics: PhysicsParams | None = None, *, strict: bool = True):
         start = time.perf_counter()
         check_task(task, scene.names)
+        self.physics = physics if physics is not None else PhysicsParams.from_task(task)
+        _check_object_names(task, self.physics, scene.names)
         self.scene = scene
         self.task = task
-        self.physics = physics if physics is not None else PhysicsParams.from_task(task)
         self.scale = UNITS[scene.unit]
         self.up = scene_normals(scene.up)[FACE_INDEX["top"]].astype(np.float64)
         self.client = p.connect(p.DIRECT)
@@ -149,7 +155,7 @@ class World:
             self._by_uid = {b.uid: b for b in self.bodies}
             self.target = self._by_name.get(task.target) if task.target else None
             self.drift = self._settle()
-            tol = (self.physics.settle_mm, self.physics.settle_deg)
+            tol = (self.settle_tolerance_mm, self.physics.settle_deg)
             unstable = {n: d for n, d in self.drift.items() if d[0] > tol[0] or d[1] > tol[1]}
             if unstable and strict:
                 raise UnstableSceneError(scene.path.name, unstable, tol)
@@ -158,6 +164,18 @@ class World:
             self.close()
             raise
         self.build_s = time.perf_counter() - start
+
+    @property
+    def diagonal_m(self) -> float:
+        """Diagonal of the whole scene's bounding box (m): the scene's size."""
+        lows = np.min([o.box.lower for o in self.scene.objects], axis=0)
+        highs = np.max([o.box.upper for o in self.scene.objects], axis=0)
+        return float(np.linalg.norm(highs - lows)) * self.scale
+
+    @property
+    def settle_tolerance_mm(self) -> float:
+        """How far (mm) an object may move while settling: settle_fraction x the scene's diagonal."""
+        return self.physics.settle_fraction * self.diagonal_m * 1e3
 
     # ------------------------------------------------------------------ lifecycle
     def close(self) -> None:
@@ -195,7 +213,7 @@ class World:
             enableFileCaching=0,
             physicsClientId=c,
         )
-        gravity = -9.81 * self.up
+        gravity = -GRAVITY_M_S2 * self.up
         p.setGravity(*gravity.tolist(), physicsClientId=c)
 
     def _make_body(self, obj: SceneObject, static: bool, group: int) -> Body:
@@ -375,6 +393,18 @@ class World:
         if not points:
             return 0.0
         return max(0.0, -min(pt[8] for pt in points))
+
+
+def _check_object_names(task: Task, physics: PhysicsParams, names) -> None:
+    """TaskFileError when a [physics.objects."NAME"] table names no object of the scene."""
+    known = list(names)
+    for name, _ in physics.objects:
+        if name not in known:
+            shown = name if len(name) <= 80 else name[:77] + "..."
+            listed = ", ".join(known[:30]) + (", ..." if len(known) > 30 else "")
+            raise TaskFileError(
+                task.path or task.scene_file, f'[physics.objects."{shown}"] names no object of the scene; objects: {listed}'
+            )
 
 
 def convex_parts(vertices, faces) -> list[tuple[np.ndarray, np.ndarray]]:

@@ -85,7 +85,7 @@ def test_overrides_replace_fields_ignore_none_and_reject_bad_values():
     assert params.with_overrides(speed_mm_s=100).speed_mm_s == 100.0
     with pytest.raises(BadValueError, match="no parameter 'speed'"):
         params.with_overrides(speed=100)
-    with pytest.raises(BadValueError, match="force_n must be > 0"):
+    with pytest.raises(BadValueError, match=r"force_n must be in \(0, 1000\] N"):
         params.with_overrides(force_n=0)
     with pytest.raises(BadValueError, match="must be a number"):
         CheckParams().with_overrides(fraction="half")

@@ -1,0 +1,86 @@
+"""analogy simulate: one action a user gives, in physics; and the checked ranges of the action parameters."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from analogy.errors import BadValueError, TaskFileError
+from analogy.task import Task
+from run import main
+from sim.geometry import ray_hits
+from sim.params import ACTION_RANGES, ActionParams, PhysicsParams
+from tests.conftest import SCENES
+
+BOXES = SCENES / "boxes-shelf.toml"
+PUSH = ["--op", "push", "--point", "85,110,155", "--vector=-1,0,1"]  # the known working push (tests/sim/test_shipped.py)
+
+
+def test_simulate_json_reports_the_trial_and_exits_0_on_success(capsys):
+    assert main(["simulate", str(BOXES), *PUSH, "--json"]) == 0
+    record = json.loads(capsys.readouterr().out)
+    assert record["success"] is True and record["op"] == "push" and record["scene"] == "boxes-shelf"
+    for key in ("reason", "exposed", "moved", "final_poses", "released"):
+        assert key in record
+
+
+def test_simulate_exits_1_when_the_action_fails(capsys):
+    assert main(["simulate", str(BOXES), "--op", "push", "--point", "85,110,155", "--vector=1,0,0", "--json"]) == 1
+    assert json.loads(capsys.readouterr().out)["success"] is False
+
+
+@pytest.mark.parametrize(
+    "extra, match",
+    [
+        (["--stroke", "1e308"], "stroke_mm must be in (0, 2000] mm"),
+        (["--stroke", "1e6"], "stroke_mm must be in (0, 2000] mm"),
+        (["--hold", "1e9"], "hold_s must be in [0, 10] s"),
+        (["--speed", "1e-6"], "speed_mm_s must be in [1, 5000] mm/s"),
+        (["--speed", "1"], "is too slow"),
+    ],
+)
+def test_action_parameters_out_of_range_are_refused_in_one_line(capsys, extra, match):
+    assert main(["simulate", str(BOXES), *PUSH, *extra]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: ") and match in err and err.count("\n") == 1
+
+
+@pytest.mark.parametrize("point", ["1,2", "a,b,c", "1,2,nan"])
+def test_simulate_refuses_bad_points(capsys, point):
+    assert main(["simulate", str(BOXES), "--op", "push", "--point", point, "--vector=1,0,0"]) == 2
+    assert "--point" in capsys.readouterr().err
+
+
+def test_every_action_range_is_checked_from_the_task_file_too():
+    for name, (low, high, _inclusive) in ACTION_RANGES.items():
+        task = Task(path=None, scene_file=BOXES, extra={"actions": {name: high * 10 + 1}})
+        with pytest.raises(TaskFileError, match=name):
+            ActionParams.from_task(task)
+    with pytest.raises(BadValueError):
+        ActionParams().with_overrides(stroke_mm=1e308)
+
+
+def test_settle_tolerance_is_a_fraction_of_the_scene_and_settle_time_is_bounded():
+    assert PhysicsParams().settle_fraction == 5e-4
+    with pytest.raises(BadValueError, match="settle_s"):
+        PhysicsParams().with_overrides(settle_s=1e9)
+
+
+def test_ray_hits_finds_the_first_triangle_on_each_ray():
+    tri = np.array([[[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 0, 1], [1, 0, 1], [0, 1, 1]]], dtype=float)
+    hits = ray_hits([[0.2, 0.2, 2], [0.9, 0.9, 2], [0.2, 0.2, 0.5]], np.array([0, 0, -1.0]), tri)
+    assert hits[0] == pytest.approx(1.0) and np.isinf(hits[1]) and hits[2] == pytest.approx(0.5)
+
+
+def test_physics_objects_naming_no_object_is_an_error_listing_the_objects():
+    import dataclasses
+
+    from sim import World
+    from tests.sim.conftest import load_shipped
+
+    scene, task = load_shipped(BOXES)
+    bad = dataclasses.replace(task, extra={**task.extra, "physics": {"objects": {"Nope": {"density": 100}}}})
+    with pytest.raises(TaskFileError, match=r'\[physics.objects."Nope"\] names no object of the scene; objects: .*Object.5'):
+        World(scene, bad)
