@@ -418,31 +418,37 @@ def cmd_build(args) -> int:
     return EXIT_OK
 
 
-# ---------------------------------------------------------------- simulate (one action in physics)
-# Self-contained block: cmd_simulate and _simulate_parser; the logic is sim.simulate.simulate.
+def _triple(text: str, flag: str):
+    """(3,) floats from "x,y,z" given to ``flag``; UsageError otherwise (finite numbers only)."""
+    import math
+
+    shown = str(text)[:80]
+    parts = [t.strip() for t in str(text).split(",")]
+    try:
+        values = [float(t) for t in parts]
+    except ValueError:
+        values = []
+    if len(values) != 3 or not all(math.isfinite(v) for v in values):
+        raise UsageError(f"{flag} must be three finite numbers x,y,z, got {shown!r}")
+    return values
 
 
 def cmd_simulate(args) -> int:
-    from sim.simulate import parse_triple, simulate
+    from pipeline import simulate, simulation_to_dict
 
-    point = parse_triple(args.point, "--point")
-    vector = parse_triple(args.vector, "--vector")
-    if args.render is not None and Path(args.render).exists() and not Path(args.render).is_dir():
-        raise UsageError(f"--render {args.render}: not a folder")
-    scene, task = _load(args)
-    if task.target is None:
+    point, vector = _triple(args.point, "--point"), _triple(args.vector, "--vector")
+    problem = _problem(args)
+    if problem.target is None:
         raise UsageError("simulate needs a target: name it in the task file ([task] target)")
-    physics, actions, check = _sim_params(args, task)
-    record = simulate(scene, task, args.op, point, vector, physics=physics, actions=actions, check=check,
-                      render_dir=args.render)
+    actions, check = _action_overrides(args)
+    result = simulate(problem, args.op, point, vector, actions=actions, check=check, render_dir=args.render)
     if args.json:
-        _emit_json(record)
+        _emit_json(simulation_to_dict(problem, result))
     else:
-        mark = "ok" if record["success"] else "FAIL"
-        print(f"{mark}: {record['reason']}")
-        for face, value in record["exposed"].items():
+        print(f"{'ok' if result.success else 'FAIL'}: {result.reason}")
+        for face, value in result.exposed.items():
             print(f"  {face} exposed {value:.2f}")
-    return EXIT_OK if record["success"] else EXIT_FAILED
+    return EXIT_OK if result.success else EXIT_FAILED
 
 
 def _simulate_parser(sub) -> None:

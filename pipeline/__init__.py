@@ -13,7 +13,8 @@ functions::
 - :mod:`pipeline.options`    :class:`SolveOptions` (contact analysis, scorer, how many candidates)
 - :mod:`pipeline.knowledge`  opening a knowledge base (the shipped one by default), saving an example
 - :mod:`pipeline.solving`    :func:`solve`
-- :mod:`pipeline.verifying`  :func:`verify`, :func:`check_taught`, the verified JSON, confirmed examples
+- :mod:`pipeline.verifying`  :func:`verify`, :func:`simulate` (one action you give), :func:`check_taught`,
+  the verified JSON, confirmed examples
 
 This package sits above ``analogy`` (the pure core), ``knowledge`` (storage)
 and ``sim`` (physics). pybullet is imported only when something is simulated.
@@ -35,6 +36,8 @@ from .verifying import (
     check_taught,
     confirmed_example,
     sim_settings,
+    simulate,
+    simulation_to_dict,
     verified_to_dict,
     verify,
 )
@@ -42,5 +45,6 @@ from .verifying import (
 __all__ = [
     "Candidate", "Problem", "SimSettings", "Solution", "SolveOptions", "Suggestion", "Trial", "VerifiedSolution",
     "check_ops", "check_taught", "confirmed_example", "knowledge_path", "load_problem", "open_knowledge",
-    "save_example", "sim_settings", "solution_to_dict", "solve", "verified_to_dict", "verify",
+    "save_example", "sim_settings", "simulate", "simulation_to_dict", "solution_to_dict", "solve", "verified_to_dict",
+    "verify",
 ]

@@ -16,6 +16,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+import numpy as np
+
 from analogy.constants import DEFAULTS
 from analogy.errors import BadValueError
 from analogy.examples import OPERATIONS, Example, Operation, example_of
@@ -165,6 +167,35 @@ def open_verifier(problem: Problem, target: str | None = None, actions=None, che
     return Verifier(problem.scene, task, physics=settings.physics, actions=settings.actions, check=settings.check)
 
 
+def simulate(problem: Problem, op: str, point, vector, actions=None, check=None, render_dir=None) -> TrialResult:
+    """Perform one action the user gives, with the physics of :func:`verify` (``analogy simulate``).
+
+    op            : push | pull | spatula
+    point, vector : (3,) scene units and scene frame: where the effector acts, the direction it moves
+    actions, check: overrides of the action and goal-check parameters (:func:`sim_settings`)
+    render_dir    : folder for before/after PNGs (created; checked before simulating)
+
+    Raises BadValueError for an unknown op or a zero / non-finite vector, NoGoalError without a goal.
+    """
+    direction = np.asarray(vector, dtype=np.float64).reshape(-1)
+    length = float(np.linalg.norm(direction)) if direction.size == 3 and np.all(np.isfinite(direction)) else 0.0
+    if not 0.0 < length < float("inf"):
+        raise BadValueError(f"the vector must be a non-zero, finite direction (x, y, z), got {tuple(direction)!r}")
+    folder = require_render_dir(render_dir)
+    with open_verifier(problem, None, actions, check) as verifier:
+        result = verifier.trial(op, point, vector)
+        if folder is not None:
+            _render_trial(verifier, result, folder, f"{problem.scene.name}-{result.op}")
+    return result
+
+
+def simulation_to_dict(problem: Problem, result: TrialResult) -> dict:
+    """The JSON of ``simulate --json``: scene, op, point, vector and the trial's record (to_dict)."""
+    record = {"scene": problem.scene.name, "op": result.op, "point": list(result.point), "vector": list(result.vector)}
+    record.update(result.to_dict())
+    return record
+
+
 def taught_solution(problem: Problem, example: Example) -> Solution:
     """A taught example as the one candidate of its own scene: rank 1, rotation ``i``, its points
     moved onto the target's mesh, as :func:`verify` simulates them."""
@@ -187,17 +218,20 @@ def check_taught(problem: Problem, example: Example, actions=None, check=None) -
 
 
 def _render(verifier, trial: Trial, folder: Path) -> list[Path]:
-    """Before and after PNGs of one trial, the suggestion drawn as an arrow."""
+    """Before and after PNGs of one trial of a candidate."""
+    return _render_trial(verifier, trial.result, folder, f"{verifier.world.scene.name}-rank{trial.candidate.rank}-{trial.op}")
+
+
+def _render_trial(verifier, result: TrialResult, folder: Path, stem: str) -> list[Path]:
+    """Before and after PNGs of one trial, its suggestion drawn as an arrow."""
     from sim.render import render_png
 
     world = verifier.world
-    s = trial.candidate.suggestions[trial.op]
-    stem = f"{world.scene.name}-rank{trial.candidate.rank}-{trial.op}"
     world.reset()
-    arrow = (s.surface_point, s.vector, trial.op)
+    arrow = (np.asarray(result.point), np.asarray(result.vector), result.op)
     before = render_png(world, folder / f"{stem}-before.png", highlight=world.task.target, arrow=arrow)
     after = render_png(
-        world, folder / f"{stem}-after.png", highlight=world.task.target, arrow=arrow, poses=trial.result.final_poses
+        world, folder / f"{stem}-after.png", highlight=world.task.target, arrow=arrow, poses=result.final_poses
     )
     return [before, after]
 

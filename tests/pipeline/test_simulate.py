@@ -1,4 +1,4 @@
-"""analogy simulate: one action a user gives, in physics; and the checked ranges of the action parameters."""
+"""analogy simulate (pipeline.simulate): one action a user gives, in physics; the checked ranges of the action parameters."""
 
 from __future__ import annotations
 
@@ -84,3 +84,21 @@ def test_physics_objects_naming_no_object_is_an_error_listing_the_objects():
     bad = dataclasses.replace(task, extra={**task.extra, "physics": {"objects": {"Nope": {"density": 100}}}})
     with pytest.raises(TaskFileError, match=r'\[physics.objects."Nope"\] names no object of the scene; objects: .*Object.5'):
         World(scene, bad)
+
+
+def test_simulate_refuses_a_render_path_that_is_a_file_before_simulating(capsys, tmp_path):
+    taken = tmp_path / "file.png"
+    taken.write_text("")
+    assert main(["simulate", str(BOXES), *PUSH, "--render", str(taken)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: cannot write images into") and err.count("\n") == 1
+
+
+def test_simulate_is_the_same_trial_as_the_python_api(capsys):
+    import pipeline
+
+    assert main(["simulate", str(BOXES), *PUSH, "--json"]) == 0
+    printed = json.loads(capsys.readouterr().out)
+    problem = pipeline.load_problem(BOXES)
+    result = pipeline.simulate(problem, "push", [85, 110, 155], [-1, 0, 1])
+    assert printed == json.loads(json.dumps(pipeline.simulation_to_dict(problem, result)))
