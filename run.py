@@ -135,7 +135,8 @@ def _verify_and_report(args, problem, solution) -> int:
     actions, check = _action_overrides(args)
     verified = verify(
         problem, solution, ops=args.ops, verify_all=args.verify_all, actions=actions, check=check,
-        render_dir=args.render, progress=Progress("verify", args.json or args.quiet),
+        render_dir=args.render, progress=Progress("verify", args.json or args.quiet), budget=args.budget,
+        adapt=not args.no_adapt,
     )
     if args.json:
         _emit_json(verified_to_dict(verified))
@@ -179,12 +180,17 @@ def _print_trials(verified) -> None:
     print(f"physics trials ({len(verified.trials)}):")
     for t in verified.trials:
         mark = "ok  " if t.result.success else "FAIL"
-        print(f"  {mark} rank {t.candidate.rank:<2} {t.op:<8} {t.candidate.example.scene} {t.candidate.rotation:<6} {t.result.reason}")
+        how = f"  ({t.adaptation.describe()})" if t.adapted else ""
+        print(f"  {mark} rank {t.candidate.rank:<2} {t.op:<8} {t.candidate.example.scene} {t.candidate.rotation:<6} "
+              f"{t.result.reason}{how}")
     print("result:")
     for op in verified.ops:
         trial = verified.first_success[op]
         if trial is None:
             print(f"  {op:<8} no candidate succeeded")
+        elif trial.adapted:
+            print(f"  {op:<8} {trial.adaptation.describe()}: point {vector_text(trial.result.point, '8.2f')} "
+                  f"vector {vector_text(trial.result.vector, '8.2f')}")
         else:
             s = trial.candidate.suggestions[op]
             print(f"  {op:<8} rank {trial.candidate.rank}: point {vector_text(s.surface_point, '8.2f')} "
@@ -398,7 +404,7 @@ def cmd_eval(args) -> int:
         args.suite, kb_path=args.kb, mode=mode, single=args.single, verify=args.verify, ops=args.ops,
         workers=args.workers, executor=args.executor, scheduler=args.scheduler,
         progress=Progress("eval", args.quiet or args.json), options=_solve_options(args),
-        baselines=args.baseline or (), budget=args.budget,
+        baselines=args.baseline or (), budget=args.budget, adapt=not args.no_adapt,
     )
     timings = not args.no_timings
     sys.stdout.write(to_json(evaluation, timings) if args.json else text_table(evaluation))
@@ -555,6 +561,10 @@ def build_parser() -> argparse.ArgumentParser:
                         "exit 1 when no operation succeeds")
     _ops_option(v, "verify")
     v.add_argument("--verify-all", action="store_true", help="simulate every candidate, not only until a success")
+    v.add_argument("--budget", type=int, default=DEFAULTS.budget, metavar="N",
+                   help="most trials per operation: the candidates in rank order, then adaptations of the failed "
+                        f"ones (point moved, vector tilted, stroke changed) (default {DEFAULTS.budget})")
+    v.add_argument("--no-adapt", action="store_true", help="try the candidates as transferred only, no adaptation")
     v.add_argument("--render", metavar="DIR", help="write before/after PNGs of every trial into DIR")
     v.add_argument("--save", action="store_true",
                    help="store each operation's first success as a new example confirmed by simulation")
@@ -630,9 +640,10 @@ def build_parser() -> argparse.ArgumentParser:
                    help="run no-knowledge baselines beside the analogy, on the same scenes in the same run: "
                         "fixed (a two-line rule), random (--budget random actions per operation), search (a dense "
                         "sweep of a few hundred actions: can the operation work at all?); e.g. fixed,random,search")
-    p.add_argument("--budget", type=int, metavar="N",
-                   help="most trials per operation for the analogy, and the random baseline's samples "
-                        "(default: top-scenes x top-rotations)")
+    p.add_argument("--budget", type=int, default=DEFAULTS.budget, metavar="N",
+                   help="most trials per operation for the analogy (its candidates, then adaptations of the failed "
+                        f"ones), and the random baseline's samples (default {DEFAULTS.budget})")
+    p.add_argument("--no-adapt", action="store_true", help="try the candidates as transferred only, no adaptation")
     p.add_argument("--workers", type=int, default=1, metavar="N", help="worker processes (default 1)")
     p.add_argument("--executor", choices=("local", "dask"), default="local",
                    help="local processes (default) or a Dask cluster (needs the dask extra)")

@@ -61,6 +61,9 @@ class Defaults:
     contact        contact analysis: ``exact`` on the meshes, or ``legacy`` (the original's rule).
     scorer         scoring weights: ``legacy`` is Listing A.1 of the dissertation.
     ops            operations simulated by ``--verify``, in this order.
+    budget         most trials per operation when verifying: the ranked candidates first
+                   (top_scenes x top_rotations = 9), then adaptations of the failed ones;
+                   the random baseline gets the same number of samples.
     """
 
     top_scenes: int = 3
@@ -68,6 +71,7 @@ class Defaults:
     contact: str = "exact"
     scorer: str = "legacy"
     ops: tuple[str, ...] = ("push", "pull", "spatula")
+    budget: int = 15
 
 
 TOL = Tolerances()

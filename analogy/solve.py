@@ -133,7 +133,7 @@ def suggestions_on_mesh(moved: dict, obj) -> dict:
     return result
 
 
-def _vec(a) -> list[float]:
+def json_vector(a) -> list[float]:
     """JSON-friendly list; -0.0 and float noise below TOL.json_zero printed as 0.0 for stable output."""
     arr = np.asarray(a, dtype=np.float64)
     arr = np.where(np.abs(arr) < TOL.json_zero, 0.0, arr)
@@ -149,7 +149,7 @@ def solution_to_dict(solution: Solution) -> dict:
         "unit": solution.scene.unit,
         "up": solution.scene.up,
         "contact_method": solution.contact_method,
-        "target_box": {"center": _vec(solution.box.center), "half_size": _vec(solution.box.half_size)},
+        "target_box": {"center": json_vector(solution.box.center), "half_size": json_vector(solution.box.half_size)},
         "contacts": {f: int(lv) for f, lv in zip(FACES, solution.levels)},
         "blocked_fraction": {f: float(round(x, 6)) for f, x in zip(FACES, solution.fractions)},
         "candidates": [_candidate_dict(c) for c in solution.candidates],
@@ -161,9 +161,9 @@ def _candidate_dict(c: Candidate) -> dict:
     for op in OPERATIONS:
         s = c.suggestions.get(op)
         suggestions[op] = None if s is None else {
-            "point": _vec(s.point),
-            "surface_point": _vec(s.surface_point),
-            "vector": _vec(s.vector),
+            "point": json_vector(s.point),
+            "surface_point": json_vector(s.surface_point),
+            "vector": json_vector(s.vector),
         }
     return {
         "rank": c.rank,

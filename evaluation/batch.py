@@ -53,6 +53,7 @@ def evaluate(
     options: SolveOptions | None = None,
     baselines=(),
     budget: int | None = None,
+    adapt: bool = True,
 ) -> Evaluation:
     """Evaluate a suite (see the module docstring); returns an Evaluation.
 
@@ -66,8 +67,9 @@ def evaluate(
     progress     progress(done, total) after each scene; may raise KeyboardInterrupt to stop
     options      contact analysis, scorer and candidates, as for ``solve`` (:class:`SolveOptions`)
     baselines    names of :mod:`evaluation.baselines` to run beside the analogy (needs ``verify``)
-    budget       most trials per operation for the analogy, and the random baseline's samples;
-                 None: top_scenes x top_rotations, every candidate
+    budget       most trials per operation for the analogy (candidates, then adaptations of the
+                 failed ones), and the random baseline's samples; None: DEFAULTS.budget
+    adapt        spend what the candidates leave of the budget on adapting the failed ones
 
     Raises BadValueError for bad arguments, a missing knowledge base, leave-one-out
     without examples of some scenes, a missing optional dependency (dask).
@@ -76,8 +78,8 @@ def evaluate(
     baselines = check_baselines(baselines)
     if baselines and not verify:
         raise BadValueError("baselines are measured in physics: add --verify")
-    budget = check_budget(budget) or options.top_scenes * options.top_rotations
-    settings = Settings(bool(verify), check_ops(ops), options, baselines, budget)
+    budget = DEFAULTS.budget if budget is None else check_budget(budget)
+    settings = Settings(bool(verify), check_ops(ops), options, baselines, budget, bool(adapt))
     mode, executor, workers = check_mode(mode, single), check_executor(executor, scheduler), check_workers(workers)
     paths = collect_suite(suite_paths)
     kb_file = knowledge_path(kb_path)
@@ -109,6 +111,6 @@ def evaluate(
         partial=partial, total=len(jobs), kb=str(kb_file), single=single if mode == "single" else None,
         settings={"top_scenes": options.top_scenes, "top_rotations": options.top_rotations,
                   "contact": options.contact, "tolerance": options.tolerance, "scorer": str(options.scorer),
-                  "budget": budget},
+                  "budget": budget, "adapt": bool(adapt)},
         baselines=baselines,
     )  # fmt: skip

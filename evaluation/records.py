@@ -28,6 +28,7 @@ class OpResult:
     top1_suggested : whether the rank-1 candidate has a suggestion for this operation
     candidates  : candidates with a suggestion for this operation (at most top_scenes x top_rotations)
     success_source : source scene name of the candidate that succeeded, None if none
+    adapted     : the success was an adaptation of a failed candidate (pipeline.adapting)
     """
 
     top1_success: bool | None = None
@@ -42,6 +43,7 @@ class OpResult:
     top1_suggested: bool = False
     candidates: int = 0
     success_source: str | None = None
+    adapted: bool = False
 
     def to_dict(self, timings: bool = True) -> dict:
         """The JSON shape of one operation (``seconds`` only with ``timings``)."""
@@ -61,6 +63,7 @@ class OpResult:
             top1_suggested=self.top1_suggested,
             candidates=self.candidates,
             success_source=self.success_source,
+            adapted=self.adapted,
         )
         return data
 

@@ -7,9 +7,11 @@ score) and, with ``verify``, what physics made of the candidates tried in rank
 order until one succeeded (:func:`pipeline.verify`, verify_all=False):
 
 - ``rank``                  the candidate rank (1-based, as ``solve`` prints it)
-                            of the first success, None if none succeeded;
-- ``top1_success``          rank == 1: the top-ranked candidate had a suggestion
-                            for this operation and it worked (a top candidate
+                            of the first success (of the candidate it was adapted
+                            from, if adapted), None if none succeeded;
+- ``adapted``               the success came from adapting a failed candidate;
+- ``top1_success``          the top-ranked candidate had a suggestion for this
+                            operation and it worked as transferred (a top candidate
                             without one, "none", is a failure of the top-1);
 - ``success_with_fallback`` any candidate worked;
 - ``trials``                suggestions simulated; ``seconds`` their wall time.
@@ -56,13 +58,15 @@ class Settings:
     options   : how targets are matched (:class:`pipeline.options.SolveOptions`)
     baselines : baselines to run beside the analogy (needs ``verify``)
     budget    : most trials per operation for the analogy; the random baseline's samples
+    adapt     : adapt failed candidates with what is left of the budget (pipeline.adapting)
     """
 
     verify: bool = False
     ops: tuple[str, ...] = DEFAULTS.ops
     options: SolveOptions = SolveOptions()
     baselines: tuple[str, ...] = ()
-    budget: int = DEFAULTS.top_scenes * DEFAULTS.top_rotations
+    budget: int = DEFAULTS.budget
+    adapt: bool = True
 
 
 def run_scene(job: SceneJob, knowledge: Knowledge, settings: Settings) -> tuple[int, SceneResult]:
@@ -107,7 +111,8 @@ def _scene(job: SceneJob, knowledge: Knowledge, settings: Settings) -> SceneResu
     if not settings.verify:
         return SceneResult(**row, ops=choices)
     try:
-        verified = verify(problem, solution, ops=settings.ops, verify_all=False, budget=settings.budget)
+        verified = verify(problem, solution, ops=settings.ops, verify_all=False, budget=settings.budget,
+                          adapt=settings.adapt)
     except AnalogyError as exc:
         ops = {op: dataclasses.replace(c, top1_success=False, success_with_fallback=False) for op, c in choices.items()}
         return _failed(row, ops, exc)
@@ -117,9 +122,10 @@ def _scene(job: SceneJob, knowledge: Knowledge, settings: Settings) -> SceneResu
         first = verified.first_success[op]
         rank = None if first is None else first.candidate.rank
         ops[op] = dataclasses.replace(
-            choice, top1_success=rank == 1, success_with_fallback=first is not None, rank=rank, trials=len(trials),
-            seconds=sum((t.result.wall_s for t in trials), 0.0),
+            choice, top1_success=rank == 1 and not first.adapted, success_with_fallback=first is not None,
+            rank=rank, trials=len(trials), seconds=sum((t.result.wall_s for t in trials), 0.0),
             success_source=None if first is None else first.candidate.example.scene,
+            adapted=first is not None and first.adapted,
         )  # fmt: skip
     if not settings.baselines:
         return SceneResult(**row, ops=ops)

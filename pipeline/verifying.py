@@ -21,9 +21,10 @@ import numpy as np
 from analogy.constants import DEFAULTS
 from analogy.errors import BadValueError
 from analogy.examples import OPERATIONS, Example, Operation, example_of
-from analogy.solve import Candidate, Solution, solution_to_dict, suggestions_on_mesh
+from analogy.solve import Candidate, Solution, json_vector, solution_to_dict, suggestions_on_mesh
 from sim.params import ActionParams, CheckParams, PhysicsParams
 
+from .adapting import Adaptation, variants
 from .problem import Problem
 
 if TYPE_CHECKING:
@@ -59,6 +60,12 @@ class Trial:
     candidate: Candidate
     op: str
     result: TrialResult
+    adaptation: Adaptation | None = None
+
+    @property
+    def adapted(self) -> bool:
+        """True when the trial changed its candidate's suggestion (:mod:`pipeline.adapting`)."""
+        return self.adaptation is not None
 
 
 @dataclass(frozen=True)
@@ -113,7 +120,8 @@ def verify(
     check=None,
     render_dir=None,
     progress=None,
-    budget: int | None = None,
+    budget: int | None = DEFAULTS.budget,
+    adapt: bool = True,
 ) -> VerifiedSolution:
     """Simulate the solution's candidates (see the module docstring).
 
@@ -123,7 +131,11 @@ def verify(
     actions, check : overrides of the action and goal-check parameters (:func:`sim_settings`)
     render_dir : folder for before/after PNGs of every trial (created; checked before simulating)
     progress   : progress(done, total) after each candidate
-    budget     : at most this many trials per operation (None: every candidate may be tried)
+    budget     : at most this many trials per operation, candidates and adaptations together
+                 (None: every candidate, and no adaptation limit beyond the variants)
+    adapt      : when every candidate of an operation failed, spend the rest of the budget on small
+                 changes of the failed ones, in rank order, round robin (:mod:`pipeline.adapting`);
+                 not with ``verify_all``, which shows the candidates as they are
     """
     ops = check_ops(ops)
     budget = check_budget(budget)
@@ -138,16 +150,50 @@ def verify(
             if (first[op] is None or verify_all) and (budget is None or spent[op] < budget):
                 spent[op] += 1
                 s = candidate.suggestions[op]
-                result = verifier.trial(op, s.surface_point, s.vector)
-                trial = Trial(candidate, op, result)
+                trial = Trial(candidate, op, verifier.trial(op, s.surface_point, s.vector))
                 trials.append(trial)
-                if result.success and first[op] is None:
+                if trial.result.success and first[op] is None:
                     first[op] = trial
                 if folder is not None:
                     images.extend(_render(verifier, trial, folder))
             if progress is not None:
                 progress(done, len(jobs))
+        if adapt and not verify_all:
+            for op in ops:
+                if first[op] is None:
+                    left = None if budget is None else budget - spent[op]
+                    adapted = _adapt(problem, solution, op, [t for t in trials if t.op == op], verifier, left)
+                    trials.extend(adapted)
+                    first[op] = next((t for t in adapted if t.result.success), None)
+                    if folder is not None:
+                        for trial in adapted:
+                            images.extend(_render(verifier, trial, folder))
     return VerifiedSolution(solution, ops, tuple(trials), first, tuple(images))
+
+
+def _adapt(problem, solution: Solution, op: str, failed: list, verifier, left: int | None) -> list[Trial]:
+    """Trials of variants of the failed candidates of ``op``, round robin in rank order, until one
+    succeeds or ``left`` trials are spent."""
+    params = verifier.actions
+    limits = (params.stroke_min_mm, params.stroke_max_mm)
+    queues = [
+        [(t.candidate, v) for v in variants(problem, solution.target, t.candidate, op, t.result,
+                                             solution.fractions, limits)]
+        for t in failed
+    ]
+    done: list[Trial] = []
+    while any(queues) and (left is None or len(done) < left):
+        for queue in queues:
+            if not queue or (left is not None and len(done) >= left):
+                continue
+            candidate, variant = queue.pop(0)
+            stroke = variant.adaptation.stroke_mm
+            actions = params if stroke is None else dataclasses.replace(params, stroke_mm=stroke)
+            result = verifier.trial(op, variant.point, variant.vector, actions)
+            done.append(Trial(candidate, op, result, variant.adaptation))
+            if result.success:
+                return done
+    return done
 
 
 def check_budget(budget) -> int | None:
@@ -237,39 +283,63 @@ def _render_trial(verifier, result: TrialResult, folder: Path, stem: str) -> lis
 
 
 def verified_to_dict(verified: VerifiedSolution) -> dict:
-    """solution_to_dict plus per-candidate ``verification``, the ``trials`` in order and the ``result``."""
+    """solution_to_dict plus per-candidate ``verification``, the ``trials`` in order and the ``result``.
+
+    A candidate's ``verification`` holds the trial of its suggestion as transferred. Adapted trials
+    (:mod:`pipeline.adapting`) appear only in ``trials``, each with ``adapted`` (what changed), the
+    ``point`` and ``vector`` simulated and its whole ``verification`` record.
+    """
     data = solution_to_dict(verified.solution)
     by_rank = {c["rank"]: c for c in data["candidates"]}
     for trial in verified.trials:
-        by_rank[trial.candidate.rank].setdefault("verification", {})[trial.op] = trial.result.to_dict()
-    data["trials"] = [
-        {
-            "rank": t.candidate.rank,
-            "op": t.op,
-            "source": {"scene": t.candidate.example.scene, "example_id": t.candidate.example.id},
-            "rotation": t.candidate.rotation,
-            "success": t.result.success,
-            "reason": t.result.reason,
-        }
-        for t in verified.trials
-    ]
+        if not trial.adapted:
+            by_rank[trial.candidate.rank].setdefault("verification", {})[trial.op] = trial.result.to_dict()
+    data["trials"] = [_trial_dict(t) for t in verified.trials]
     data["result"] = {}
     for op in verified.ops:
         trial = verified.first_success[op]
         if trial is None:
             data["result"][op] = None
-            continue
-        # The suggestion simulated, as its candidate printed it: the mesh point, the box point, the vector.
-        printed = by_rank[trial.candidate.rank]["suggestions"][op]
-        data["result"][op] = {
-            "rank": trial.candidate.rank,
-            "point": printed["surface_point"],
-            "box_point": printed["point"],
-            "vector": printed["vector"],
-        }
+        elif trial.adapted:
+            data["result"][op] = {
+                "rank": trial.candidate.rank, "point": json_vector(trial.result.point), "vector": json_vector(trial.result.vector),
+                "adapted": trial.adaptation.to_dict(),
+            }
+        else:
+            # The suggestion simulated, as its candidate printed it: the mesh point, the box point, the vector.
+            printed = by_rank[trial.candidate.rank]["suggestions"][op]
+            data["result"][op] = {
+                "rank": trial.candidate.rank,
+                "point": printed["surface_point"],
+                "box_point": printed["point"],
+                "vector": printed["vector"],
+            }
     if verified.images:
         data["images"] = [str(p) for p in verified.images]
     return data
+
+
+def _trial_dict(t: Trial) -> dict:
+    entry = {
+        "rank": t.candidate.rank,
+        "op": t.op,
+        "source": {"scene": t.candidate.example.scene, "example_id": t.candidate.example.id},
+        "rotation": t.candidate.rotation,
+        "success": t.result.success,
+        "reason": t.result.reason,
+    }
+    if t.adapted:
+        entry.update(adapted=t.adaptation.to_dict(), point=json_vector(t.result.point), vector=json_vector(t.result.vector),
+                     verification=t.result.to_dict())
+    return entry
+
+
+def _simulated(trial: Trial):
+    """(point, vector) the trial simulated: its candidate's, or the adapted ones."""
+    if trial.adapted:
+        return np.asarray(trial.result.point, dtype=np.float64), np.asarray(trial.result.vector, dtype=np.float64)
+    s = trial.candidate.suggestions[trial.op]
+    return s.surface_point, s.vector
 
 
 def confirmed_example(verified: VerifiedSolution) -> Example | None:
@@ -279,13 +349,10 @@ def confirmed_example(verified: VerifiedSolution) -> Example | None:
         return None
     solution = verified.solution
     scene = solution.scene
-    operations = {
-        op: Operation(point=t.candidate.suggestions[op].surface_point, vector=t.candidate.suggestions[op].vector)
-        for op, t in successes.items()
-    }
+    operations = {op: Operation(point=_simulated(t)[0], vector=_simulated(t)[1]) for op, t in successes.items()}
     detail = "; ".join(
         f"{op} from rank {t.candidate.rank} (example {t.candidate.example.id}, {t.candidate.example.scene}, "
-        f"rotation {t.candidate.rotation})"
+        f"rotation {t.candidate.rotation})" + (f", {t.adaptation.describe()}" if t.adapted else "")
         for op, t in successes.items()
     )
     return example_of(

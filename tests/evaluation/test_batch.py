@@ -192,15 +192,18 @@ def test_without_verify_success_fields_are_null():
 def test_result_fields_are_consistent(verified, generated_verified):
     for evaluation in (verified, generated_verified):
         for scene in evaluation.scenes:
+            budget = evaluation.settings["budget"]
             for r in scene.ops.values():
-                assert r.top1_success == (r.rank == 1)
+                assert r.top1_success == (r.rank == 1 and not r.adapted)
                 assert r.success_with_fallback == (r.rank is not None)
-                assert r.trials <= r.candidates <= 9
+                assert r.candidates <= 9 and r.trials <= budget
+                # beyond the candidates only by adapting: a plain success comes within them
+                assert r.trials <= r.candidates or r.adapted or not r.success_with_fallback
                 if r.success_with_fallback:
                     assert r.trials >= 1 and r.success_source is not None
                 if r.candidates and scene.error is None:
-                    assert r.trials >= 1  # fallback tries until success or candidates run out
-                    assert r.success_with_fallback or r.trials == r.candidates
+                    assert r.trials >= 1  # fallback tries until success, the budget or the variants run out
+                    assert r.success_with_fallback or r.trials >= r.candidates
 
 
 def test_verified_shipped_scenes(verified):

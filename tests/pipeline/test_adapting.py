@@ -1,0 +1,103 @@
+"""pipeline.adapting: what a failed candidate's variants change, and how verify spends the budget on them."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+import pipeline
+from analogy.transfer import closest_surface_points
+from pipeline.adapting import Adaptation, direction_name, variants
+from tests.conftest import SCENES
+
+
+def test_the_one_line_description():
+    a = Adaptation(2, point_mm=14.2, point_toward="left", tilt_deg=15, tilt_toward="up", stroke_mm=110)
+    assert a.describe() == "rank 2, adapted: point 14 mm toward left, vector tilted 15 deg up, stroke 110 mm"
+    assert Adaptation(1, stroke_mm=150).describe() == "rank 1, adapted: stroke 150 mm"
+    assert json.loads(json.dumps(a.to_dict()))["from_rank"] == 2
+
+
+@pytest.mark.parametrize("up, direction, name", [("y", (0, 1, 0), "up"), ("y", (0, 0, 1), "front"),
+                                                 ("z", (0, -1, 0.1), "front"), ("z", (-1, 0, 0), "left")])
+def test_directions_are_named_by_the_nearest_face(up, direction, name):
+    assert direction_name(direction, up) == name
+
+
+@pytest.fixture(scope="module")
+def box_corner():
+    problem = pipeline.load_problem(SCENES / "box-corner.toml")
+    with pipeline.open_knowledge() as kb:
+        others = [e for e in kb.examples() if e.scene != "box-corner"]
+    solution = pipeline.solve(problem, others)
+    return problem, solution
+
+
+class Failed:
+    """A trial outcome as variants() reads it (stage, failures, stroke used)."""
+
+    def __init__(self, stage, failures, stroke_mm):
+        self.stage, self.failures, self.stroke_mm = stage, failures, stroke_mm
+
+
+def test_variants_depend_on_how_the_trial_failed_and_stay_on_the_target(box_corner):
+    problem, solution = box_corner
+    candidate = next(c for c in solution.candidates if c.suggestions["push"] is not None)
+    obj = problem.scene.object(problem.target)
+    rejected = variants(problem, problem.target, candidate, "push", Failed("rejected", ("rejected",), 0.0),
+                        solution.fractions, (20.0, 150.0))
+    short = variants(problem, problem.target, candidate, "push", Failed("simulated", ("exposed",), 60.0),
+                     solution.fractions, (20.0, 150.0))
+    assert rejected[0].adaptation.point_mm > 0 and rejected[0].adaptation.stroke_mm is None
+    assert short[0].adaptation.stroke_mm == pytest.approx(90.0) and short[0].adaptation.point_mm == 0
+    original = candidate.suggestions["push"].vector
+    for v in rejected + short:
+        assert np.allclose(closest_surface_points(v.point[None], obj.vertices, obj.faces)[0], v.point, atol=1e-6)
+        assert np.linalg.norm(v.vector) == pytest.approx(np.linalg.norm(original))
+        assert v.adaptation.from_rank == candidate.rank
+    again = variants(problem, problem.target, candidate, "push", Failed("rejected", ("rejected",), 0.0),
+                     solution.fractions, (20.0, 150.0))
+    assert [v.adaptation for v in again] == [v.adaptation for v in rejected]  # deterministic
+
+
+def test_verify_spends_at_most_the_budget_and_adapts_only_after_every_candidate(box_corner):
+    problem, solution = box_corner
+    verified = pipeline.verify(problem, solution, ops=["push"], budget=12)
+    pushes = [t for t in verified.trials if t.op == "push"]
+    assert len(pushes) <= 12
+    adapted = [i for i, t in enumerate(pushes) if t.adapted]
+    plain = [i for i, t in enumerate(pushes) if not t.adapted]
+    if adapted:
+        assert max(plain) < min(adapted)  # the ranked candidates first
+        ranks = [pushes[i].adaptation.from_rank for i in adapted]
+        tried = [pushes[i].candidate.rank for i in plain]
+        assert ranks[: len(tried)] == tried[: len(ranks)]  # round robin in rank order
+    never = pipeline.verify(problem, solution, ops=["push"], budget=12, adapt=False)
+    assert not any(t.adapted for t in never.trials)
+
+
+def test_adapted_trials_are_reported_with_their_changes_and_poses(box_corner):
+    problem, solution = box_corner
+    verified = pipeline.verify(problem, solution, ops=["push"], budget=12)
+    data = pipeline.verified_to_dict(verified)
+    entries = [t for t in data["trials"] if "adapted" in t]
+    assert len(entries) == sum(t.adapted for t in verified.trials)
+    for entry in entries:
+        assert set(entry["adapted"]) == {"from_rank", "point_mm", "point_toward", "tilt_deg", "tilt_toward", "stroke_mm"}
+        assert "final_poses" in entry["verification"] and len(entry["point"]) == 3
+    first = verified.first_success["push"]
+    if first is not None and first.adapted:
+        assert data["result"]["push"]["adapted"]["from_rank"] == first.candidate.rank
+
+
+def test_an_adapted_success_is_never_a_top1_success(tmp_path):
+    from evaluation import evaluate
+
+    result = evaluate([SCENES / "pizza-boxes-freezer.toml", SCENES / "box-corner.toml"], verify=True, ops="push",
+                      mode="kb")
+    for scene in result.scenes:
+        r = scene.ops["push"]
+        if r.adapted:
+            assert r.success_with_fallback and not r.top1_success
