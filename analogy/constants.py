@@ -38,6 +38,14 @@ class Tolerances:
                         modelling program's float noise (the reference scenes have 0.0004 mm).
     json_zero           numbers below this (scene units, or unitless) are printed as 0.0 in
                         JSON, so -0.0 and float noise give stable bytes.
+
+    Scene generator (:mod:`analogy.generate`):
+
+    gen_min_gap_mm      two facing sides of a generated scene touch (gap 0) or are at least
+                        this far apart (mm); all generated lengths lie on a grid of this step.
+                        Below it, a gap looks like float noise to the contact analysis.
+    gen_near_gap_mm     near-gap threshold (mm) handed to the generator's physics check: just
+                        under gen_min_gap_mm, so a real 0.5 mm gap passes despite float noise.
     """
 
     contact_mm: float = 3.0
@@ -50,6 +58,8 @@ class Tolerances:
     teach_point_relative: float = 0.02
     near_gap_mm: float = 0.01
     json_zero: float = 1e-9
+    gen_min_gap_mm: float = 0.5
+    gen_near_gap_mm: float = 0.499
 
 
 @dataclass(frozen=True)

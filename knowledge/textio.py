@@ -45,6 +45,7 @@ import numpy as np
 from analogy.errors import KnowledgeBaseError
 from analogy.examples import OPERATIONS, Example, Operation
 from analogy.frames import FACES
+from analogy.tomlwrite import float_array, inline_table, toml_float, toml_string  # noqa: F401 (re-exported)
 
 from .store import KnowledgeBase, check_example
 
@@ -63,50 +64,24 @@ _DEFAULTS = {
 }
 _REQUIRED = ("scene", "target", "center", "half_size", "levels")
 _KEYS = (*_STRING_KEYS, "center", "half_size", "levels", "fractions", *_TAIL_KEYS, *OPERATIONS)
-_ESCAPES = {"\\": "\\\\", '"': '\\"', "\b": "\\b", "\t": "\\t", "\n": "\\n", "\f": "\\f", "\r": "\\r"}
 _HEADER_LINE = re.compile(r"^\s*\[\[\s*example\s*\]\]")
 
 # -- writing --------------------------------------------------------------------------------------
 
 
-def toml_string(value: str) -> str:
-    """A TOML basic string for ``value``: quotes, backslashes and control characters escaped."""
-    out = []
-    for ch in value:
-        if ch in _ESCAPES:
-            out.append(_ESCAPES[ch])
-        elif ord(ch) < 0x20 or ord(ch) == 0x7F:
-            out.append(f"\\u{ord(ch):04x}")
-        else:
-            out.append(ch)
-    return '"' + "".join(out) + '"'
-
-
-def toml_float(value) -> str:
-    """``repr`` of a finite float: reads back bit-identical (TOML accepts ``1e+16`` and ``-0.0``)."""
-    value = float(value)
-    if not math.isfinite(value):
-        raise ValueError(f"cannot write non-finite number {value} as an example coordinate")
-    return repr(value)
-
-
-def _array(values) -> str:
-    return "[" + ", ".join(toml_float(v) for v in values) + "]"
-
-
 def _example_text(e: Example) -> str:
     lines = ["[[example]]"]
     lines += [f"{key} = {toml_string(getattr(e, key))}" for key in _STRING_KEYS]
-    lines.append(f"center = {_array(e.center)}")
-    lines.append(f"half_size = {_array(e.half_size)}")
-    lines.append("levels = {" + ", ".join(f"{f} = {int(v)}" for f, v in zip(FACES, e.levels)) + "}")
-    known = [f"{f} = {toml_float(v)}" for f, v in zip(FACES, e.fractions) if not math.isnan(v)]
-    lines.append("fractions = {" + ", ".join(known) + "}")
+    lines.append(f"center = {float_array(e.center)}")
+    lines.append(f"half_size = {float_array(e.half_size)}")
+    lines.append("levels = " + inline_table([(f, int(v)) for f, v in zip(FACES, e.levels)], padded=False))
+    known = [(f, float(v)) for f, v in zip(FACES, e.fractions) if not math.isnan(v)]
+    lines.append("fractions = " + inline_table(known, padded=False))
     lines += [f"{key} = {toml_string(getattr(e, key))}" for key in _TAIL_KEYS]
     for op in OPERATIONS:
         taught = e.operations.get(op)
         if taught is not None:
-            lines += ["", f"[example.{op}]", f"point = {_array(taught.point)}", f"vector = {_array(taught.vector)}"]
+            lines += ["", f"[example.{op}]", f"point = {float_array(taught.point)}", f"vector = {float_array(taught.vector)}"]
     return "\n".join(lines) + "\n"
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import hashlib
 import shutil
 import tomllib
 from pathlib import Path
@@ -64,6 +65,36 @@ def test_same_seed_gives_identical_bytes(tmp_path):
     assert [p.name for p in first] == [p.name for p in second]
     assert files_of(first) == files_of(second)
     assert len(files_of(first)) == 36
+
+
+#: SHA-256 of task + OBJ + MTL of the first 12 scenes of family all, seed 7. A change of
+#: any layout rule, turn or writer shows here; if it is meant, bump GENERATOR_VERSION
+#: and update these digests (and say so in the commit message).
+PINNED_SEED_7 = {
+    "books-shelf-7-0000": "b7ad30e63cdfb5bc17206f7191a8f36244a4b49574f3a7e27c1e68c16869b249",
+    "boxes-stack-7-0001": "1845c5753c0206f4946226186e69403f15337b8052e7d36c4a71ded5417cc46b",
+    "box-corner-7-0002": "a9e43a54c0bf0adfa280eeca37a17e97c62c143fb53a02bbc389ab605c2cdd99",
+    "freezer-stack-7-0003": "3d810170beb4bf11949e846eafbe8e959cdf2ee45f5011ed8154f95903944b25",
+    "cans-shelf-7-0004": "70bfeacc0921a2b7c22d0c596243588477f802d4ce4756d5b405ad6d2a91ee30",
+    "bread-bin-7-0005": "6cc326f5277a0f82f5391646102520328de279a88afb2df5988816d34fa8d130",
+    "books-shelf-7-0006": "7b21e710975ac9aeac5a926b087c478057a85e40881ae57890c983bbc7c6c2fc",
+    "boxes-stack-7-0007": "5c6fc2309f8e424d1533447c811277dc3e1db23190532f8c18c19c0e1d8a8f03",
+    "box-corner-7-0008": "847b0bbb229be4f6f4b32345108f496654119e79b6bd3316a283f2f7720095d7",
+    "freezer-stack-7-0009": "33e5cf20ee4ba91bbc281824ca101d2f2fccc05640ea622a7aa433b920bbb6de",
+    "cans-shelf-7-0010": "4cccf6dc642c7c463e6db8339d39124ada758980355a549d3f4baca8c81050e2",
+    "bread-bin-7-0011": "ca31767f7620c6444e23dcd83f1c86b176699cc973c5b4520d15d4333776154e",
+}
+
+
+def test_generated_bytes_are_pinned(tmp_path):
+    """Scenes of a seed reproduce byte for byte across releases (and across refactorings)."""
+    digests = {}
+    for task in generate(ALL, len(PINNED_SEED_7), 7, tmp_path):
+        h = hashlib.sha256()
+        for path in (task, task.with_suffix(".obj"), task.with_suffix(".mtl")):
+            h.update(path.read_bytes())
+        digests[task.stem] = h.hexdigest()
+    assert digests == PINNED_SEED_7
 
 
 def test_scene_i_does_not_depend_on_count(tmp_path):

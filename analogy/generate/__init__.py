@@ -1,0 +1,114 @@
+"""Generate random, physically plausible scenes with task files, deterministic for a seed.
+
+:func:`generate` writes ``count`` scenes of one family (or of all of them) into
+a folder: per scene a task file ``<family>-<seed>-<i:04d>.toml`` (the schema of
+:mod:`analogy.task` plus a ``[build]`` description, see :mod:`analogy.builder`,
+and a ``[meta]`` table) and the ``.obj`` / ``.mtl`` it describes, written
+exactly as :func:`analogy.builder.build_scene` writes them (byte for byte;
+the files are written directly, without parsing the TOML back).
+
+Families (:data:`FAMILIES`), after the dissertation's evaluation scenes
+(section 5.2); sizes in mm, drawn on a 0.5 mm grid:
+
+``books-shelf``    3-8 books (20-60 thick, 150-300 tall, 120-240 deep) standing upright
+                   on a shelf board, gaps 0 or 0.5-25, back wall in 60 % (books
+                   touching it or 0.5-3 mm in front); target: a book with both
+                   neighbours touching; expose left and right (all), still = the two
+                   neighbours.
+``boxes-stack``    1-3 stacks of boxes (100-400 x 50-200 x 100-350 at the bottom, each
+                   box above inside the one under it) on a shelf board, the target's
+                   stack 2-3 high, the others 1-3, back wall in 50 %; target: the top
+                   box of its stack; expose bottom, still = the boxes under it.
+``box-corner``     a box (50-800 on each edge, at most 4 times as tall as its footprint
+                   is narrow) on a floor against 1 or 2 walls (back, right, left;
+                   touching or 0.5-2 mm off); target: the box; expose the sides facing
+                   the walls (any).
+``freezer-stack``  1-3 stacks of flat pizza boxes (200-450 square-ish, 25-60 thick) in
+                   a closed freezer (floor, four walls, lid); stacks 1-2 high, 3 high
+                   only in the back left corner touching both walls; target: any box
+                   of a stack of 2 or more; expose bottom, still = the boxes under it.
+``cans-shelf``     1-2 rows of 3-7 upright cans (32-sided cylinders, radius 25-50,
+                   80-200 and at most 2.5 diameters tall) on a shelf board, gaps 0 or
+                   0.5-15, back wall in 60 %, on squat cans sometimes a second tier on
+                   the back row; target: a can with both neighbours touching (any row
+                   or the tier); expose left and right (all), still = the two neighbours.
+``bread-bin``      3-12 slices (12-25 thick, 80-140 tall and deep) standing in a row in
+                   a bread bin (floor, back wall, side walls, lid; open front); target:
+                   a slice with both neighbours touching; expose left and right (all),
+                   still = the two neighbours.
+
+Every scene is then turned about the up axis by a random number of quarter
+turns (counter-clockwise seen from above; the goal's face names turn with it),
+shifted by a random whole-mm offset, written in mm, cm or m, and a share
+(:data:`Z_UP_SHARE`) is written z-up instead of y-up.
+
+Physical plausibility holds by construction and is checked before writing:
+objects rest exactly on their supports (coplanar faces), nothing overlaps,
+every gap between facing sides is 0 or at least :data:`MIN_GAP_MM`
+(``analogy.constants.TOL.gen_min_gap_mm``), stacked
+objects stand inside the footprint of what carries them. Layouts are made in
+the canonical frame (y-up, front = +z, right = +x) in integer micrometres, so
+touching faces are bit-identical after any turn, shift and unit. Each scene
+passes :func:`analogy.builder.physics_problems` (with the near-gap threshold
+:data:`MIN_GAP_MM`, expressed in the scene's unit) and its goal is blocked at
+the start by the exact contact analysis of :mod:`analogy.contact` (every
+exposed face for mode ``all``, one for ``any``), so the goal never holds
+already.
+
+Determinism: scene ``i`` of family ``f`` and seed ``s`` is drawn from
+``numpy.random.default_rng(SeedSequence([s, crc32(f), i]))`` alone, so it does
+not depend on ``count`` or on other scenes; family ``all`` makes scene ``i``
+of family ``FAMILIES[i % 6]``, the same file (same name, same bytes) as
+generating that family alone would.
+
+The package, by job:
+
+=============== ==============================================================
+``families``    one function per family, each drawing a layout (:data:`FAMILIES`)
+``placement``   parts, lengths on the grid, gaps, shelves, rows, stacks
+``turning``     turns about the up axis, through :mod:`analogy.rotations`
+``taskfile``    the scene frame (shift, up axis, unit) and the task file text
+``checks``      argument checks, physical sanity, the goal blocked at the start
+``scenes``      drawing, writing and batches of scenes
+=============== ==============================================================
+"""
+
+from .families import FAMILIES, LAYOUTS
+from .placement import MIN_GAP_MM, Layout, Part
+from .scenes import (
+    ALL,
+    GENERATOR_VERSION,
+    MAX_OFFSET_MM,
+    UNIT_CHOICES,
+    Z_UP_SHARE,
+    GeneratedScene,
+    family_of,
+    generate,
+    generate_scene,
+    scene_rng,
+    write_scene,
+)
+from .taskfile import CAN_SEGMENTS
+from .turning import turn_matrix, turned_face
+
+__all__ = [
+    "ALL",
+    "CAN_SEGMENTS",
+    "FAMILIES",
+    "GENERATOR_VERSION",
+    "LAYOUTS",
+    "MAX_OFFSET_MM",
+    "MIN_GAP_MM",
+    "UNIT_CHOICES",
+    "Z_UP_SHARE",
+    "GeneratedScene",
+    "Layout",
+    "Part",
+    "family_of",
+    "generate",
+    "generate_scene",
+    "scene_rng",
+    "turn_matrix",
+    "turned_face",
+    "write_scene",
+]
