@@ -51,9 +51,12 @@ the canonical frame (y-up, front = +z, right = +x) in integer micrometres, so
 touching faces are bit-identical after any turn, shift and unit. Each scene
 passes :func:`analogy.builder.physics_problems` (with the near-gap threshold
 :data:`MIN_GAP_MM`, expressed in the scene's unit) and its goal is blocked at
-the start by the exact contact analysis of :mod:`analogy.contact` (every
-exposed face for mode ``all``, one for ``any``), so the goal never holds
-already.
+the start, twice over: by the physics goal check's own measure (rays from the
+target's goal faces, :mod:`analogy.generate.exposure`, a little stricter than
+the simulation; a layout that fails is drawn again from the same generator,
+``[meta] draws`` counts the layouts drawn) and by the exact contact analysis
+of :mod:`analogy.contact` (every exposed face for mode ``all``, one for
+``any``), so the goal never holds already.
 
 Determinism: scene ``i`` of family ``f`` and seed ``s`` is drawn from
 ``numpy.random.default_rng(SeedSequence([s, crc32(f), i]))`` alone, so it does
@@ -69,6 +72,7 @@ The package, by job:
 ``turning``     turns about the up axis, through :mod:`analogy.rotations`
 ``taskfile``    the scene frame (shift, up axis, unit) and the task file text
 ``checks``      argument checks, physical sanity, the goal blocked at the start
+``exposure``    the clear fraction of a box face by rays, as the physics goal check measures it
 ``scenes``      drawing, writing and batches of scenes
 =============== ==============================================================
 """

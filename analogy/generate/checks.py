@@ -3,20 +3,24 @@
 - the arguments: a known family, counts and seeds that are integers >= 0;
 - physical sanity (:func:`analogy.builder.physics_problems` with the near-gap
   threshold ``TOL.gen_near_gap_mm`` in the scene's unit);
-- the goal is blocked at the start (:func:`check_goal_blocked`).
+- the goal is blocked at the start, by the physics goal check's measure
+  (:func:`goal_clear_fractions`, on the layout before it is turned: a layout
+  that fails it is drawn again) and by the exact contact analysis
+  (:func:`check_goal_blocked`, on the placed scene).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ..builder import physics_problems
+from ..builder import box_mesh, cylinder_mesh, physics_problems
 from ..constants import TOL
 from ..contact import default_tolerance, exact_contacts
 from ..errors import AnalogyError, BadValueError
 from ..frames import FACE_INDEX, to_canonical
-from .placement import UM_PER_MM
-from .taskfile import UM_PER_UNIT
+from .exposure import clear_fraction
+from .placement import UM_PER_MM, Layout, Part
+from .taskfile import CAN_SEGMENTS, UM_PER_UNIT
 
 
 def check_family(family, valid) -> str:
@@ -55,3 +59,33 @@ def check_goal_blocked(objects, target: int, expose, mode: str, up: str, unit: s
     if not (all(blocked) if mode == "all" else any(blocked)):
         raise AnalogyError(f"generator bug: scene {where}: the goal {list(expose)} ({mode}) already holds; "
                            f"levels of the target {levels[0].tolist()}")
+
+
+def part_mesh(part: Part) -> tuple[np.ndarray, np.ndarray]:
+    """(k, 3) vertices (mm, canonical layout frame) and (m, 3) faces of a part, as the scene will hold it."""
+    lower, upper = np.array(part.lower) / UM_PER_MM, np.array(part.upper) / UM_PER_MM
+    if part.shape == "box":
+        return box_mesh(lower, upper)
+    base = (lower + upper) / 2.0
+    base[1] = lower[1]
+    return cylinder_mesh(base, "y", (upper[0] - lower[0]) / 2.0, upper[1] - lower[1], CAN_SEGMENTS)
+
+
+def goal_clear_fractions(layout: Layout) -> dict[str, float]:
+    """Clear fraction of each goal face of the layout's target, as the physics goal check measures it.
+
+    Stricter than the physics check by ``TOL.gen_goal_margin_mm`` (shorter rays),
+    on the layout (canonical frame, mm): turning, shifting and units do not change it.
+    """
+    target = layout.parts[layout.target]
+    lower, upper = np.array(target.lower) / UM_PER_MM, np.array(target.upper) / UM_PER_MM
+    others = [part_mesh(p) for k, p in enumerate(layout.parts) if k != layout.target]
+    reach = TOL.gen_goal_clearance_mm - TOL.gen_goal_margin_mm
+    return {face: clear_fraction(lower, upper, face, others, TOL.gen_goal_grid, TOL.gen_goal_inside_mm, reach)
+            for face in layout.expose}
+
+
+def goal_blocked(layout: Layout) -> bool:
+    """True when the physics goal check would find the layout's goal not yet reached (mode all / any)."""
+    exposed = [v >= TOL.gen_goal_fraction for v in goal_clear_fractions(layout).values()]
+    return not (all(exposed) if layout.expose_mode == "all" else any(exposed))

@@ -15,9 +15,9 @@ from pathlib import Path
 import numpy as np
 
 from ..builder import build_meshes, scene_header
-from ..errors import BadValueError
+from ..errors import AnalogyError, BadValueError
 from ..objwrite import mtl_text, obj_text
-from .checks import check_count, check_family, check_goal_blocked, check_physics
+from .checks import check_count, check_family, check_goal_blocked, check_physics, goal_blocked
 from .families import FAMILIES, LAYOUTS
 from .placement import draw_grid, to_mm
 from .taskfile import place, task_text
@@ -30,7 +30,13 @@ ALL = "all"
 
 #: Version of the generator's layouts; recorded in ``[meta]``. A change of any
 #: layout rule (scene i of a seed looks different) must bump it.
-GENERATOR_VERSION = 1
+GENERATOR_VERSION = 2
+
+#: Layouts drawn at most for one scene before giving up (a generator bug): a layout
+#: whose goal would already hold is drawn again from the same generator. About 1 in
+#: 12 cans-shelf layouts is (wide cans touch their neighbours over too little of the
+#: side); the other families' layouts pass at the first draw.
+MAX_DRAWS = 50
 
 UNIT_CHOICES = ("mm", "cm", "m")
 #: Share of scenes written z-up (the rest y-up).
@@ -97,6 +103,15 @@ def _placement(rng) -> tuple[str, str, int, np.ndarray]:
     return unit, up, turns, offset.astype(np.int64)
 
 
+def _blocked_layout(family: str, rng, where: str):
+    """The first layout of ``family`` drawn from ``rng`` whose goal is blocked at the start, and the draws it took."""
+    for draws in range(1, MAX_DRAWS + 1):
+        layout = LAYOUTS[family](rng)
+        if goal_blocked(layout):
+            return layout, draws
+    raise AnalogyError(f"generator bug: scene {where}: no layout with a blocked goal in {MAX_DRAWS} draws")
+
+
 def generate_scene(family: str, seed: int, index: int) -> GeneratedScene:
     """Scene ``index`` of ``family`` (one of FAMILIES) for ``seed``, checked, not written.
 
@@ -106,7 +121,8 @@ def generate_scene(family: str, seed: int, index: int) -> GeneratedScene:
     family = check_family(family, FAMILIES)
     seed, index = check_count("seed", seed), check_count("index", index)
     rng = scene_rng(seed, family, index)
-    layout = LAYOUTS[family](rng)
+    where = f"{family}-{seed}-{index:04d} (family {family}, seed {seed}, index {index})"
+    layout, draws = _blocked_layout(family, rng, where)
     unit, up, turns, offset = _placement(rng)
     name = f"{family}-{seed}-{index:04d}"
     names = [f"Object.{k + 1}" for k in range(len(layout.parts))]
@@ -118,12 +134,11 @@ def generate_scene(family: str, seed: int, index: int) -> GeneratedScene:
     target = names[layout.target]
     expose = tuple(turned_face(f, turns) for f in layout.expose)
     still = tuple(names[k] for k in layout.still)
-    where = f"{name} (family {family}, seed {seed}, index {index})"
     check_physics(objects, static, up, unit, where)
     check_goal_blocked(objects, layout.target, expose, layout.expose_mode, up, unit, where)
     meta = {
         "generator": "analogy.generate", "version": GENERATOR_VERSION, "family": family, "seed": seed,
-        "index": index, "unit": unit, "up": up, "quarter_turns": turns,
+        "index": index, "draws": draws, "unit": unit, "up": up, "quarter_turns": turns,
         "offset_mm": to_mm(offset.tolist()), "layout_expose": list(layout.expose), "summary": layout.summary,
     }
     text = task_text(layout, placed, static, target, expose, still, meta, unit, up)

@@ -13,16 +13,22 @@ import pytest
 from analogy.builder import build_scene, load_description, physics_problems
 from analogy.contact import analyse_contacts
 from analogy.errors import BadValueError
+from analogy.constants import TOL
 from analogy.frames import FACE_INDEX, FACES, UNITS, to_canonical, unit_scale
 from analogy.generate import (
     ALL,
     FAMILIES,
+    GENERATOR_VERSION,
+    LAYOUTS,
     MIN_GAP_MM,
     generate,
     generate_scene,
+    scene_rng,
     turn_matrix,
     turned_face,
 )
+from analogy.generate.checks import goal_blocked, goal_clear_fractions
+from analogy.generate.exposure import clear_fraction
 from analogy.scene import load_scene
 from analogy.task import check_task, load_task
 
@@ -71,18 +77,18 @@ def test_same_seed_gives_identical_bytes(tmp_path):
 #: any layout rule, turn or writer shows here; if it is meant, bump GENERATOR_VERSION
 #: and update these digests (and say so in the commit message).
 PINNED_SEED_7 = {
-    "books-shelf-7-0000": "b7ad30e63cdfb5bc17206f7191a8f36244a4b49574f3a7e27c1e68c16869b249",
-    "boxes-stack-7-0001": "1845c5753c0206f4946226186e69403f15337b8052e7d36c4a71ded5417cc46b",
-    "box-corner-7-0002": "a9e43a54c0bf0adfa280eeca37a17e97c62c143fb53a02bbc389ab605c2cdd99",
-    "freezer-stack-7-0003": "3d810170beb4bf11949e846eafbe8e959cdf2ee45f5011ed8154f95903944b25",
-    "cans-shelf-7-0004": "70bfeacc0921a2b7c22d0c596243588477f802d4ce4756d5b405ad6d2a91ee30",
-    "bread-bin-7-0005": "6cc326f5277a0f82f5391646102520328de279a88afb2df5988816d34fa8d130",
-    "books-shelf-7-0006": "7b21e710975ac9aeac5a926b087c478057a85e40881ae57890c983bbc7c6c2fc",
-    "boxes-stack-7-0007": "5c6fc2309f8e424d1533447c811277dc3e1db23190532f8c18c19c0e1d8a8f03",
-    "box-corner-7-0008": "847b0bbb229be4f6f4b32345108f496654119e79b6bd3316a283f2f7720095d7",
-    "freezer-stack-7-0009": "33e5cf20ee4ba91bbc281824ca101d2f2fccc05640ea622a7aa433b920bbb6de",
-    "cans-shelf-7-0010": "4cccf6dc642c7c463e6db8339d39124ada758980355a549d3f4baca8c81050e2",
-    "bread-bin-7-0011": "ca31767f7620c6444e23dcd83f1c86b176699cc973c5b4520d15d4333776154e",
+    "books-shelf-7-0000": "f3331851f6733a5a86bd7d448592cca6f30c8313a7199951ff9e5e4453bca9b3",
+    "boxes-stack-7-0001": "f081bf8ee94ca69adf02377d78b87b97a501669f1fdbd48036397d26aebc5930",
+    "box-corner-7-0002": "ad2a207e5532835f44469a141d354726cab328117de61bee7dea92c86343e96c",
+    "freezer-stack-7-0003": "230582ebf4a3a5863f477583f3009caed4a1ba16462f35b47ea39ad358d02919",
+    "cans-shelf-7-0004": "8963e1ef8300531ef4007f769490743f7018c0136e8f2221934ffe111cad71a7",
+    "bread-bin-7-0005": "486d483f76d3da0d13f8362d2ccedffe7ae2356bbfe10f3a1162f811cb3ca2b3",
+    "books-shelf-7-0006": "21298f847ba20ad6fcf70c533c270d53a776f7101e3cd283e675954c25e1c21c",
+    "boxes-stack-7-0007": "ac702c5abf82dd5262fd8c6c31d3c88c345a5bfc5dc35dd53f12823e7b85d294",
+    "box-corner-7-0008": "3daf4e1a1e62bc3d97be54004b02a9d0de4f71a455164e1303d9e9cc96dc68b0",
+    "freezer-stack-7-0009": "10392c965c7fa04187977ed0f5e3385ca347a3bab01b58e02e93133c32f2fed1",
+    "cans-shelf-7-0010": "836fc9989a10cf56421b3d2e4c0c1e2d4e8a10e31a8188d666f16136edd86d05",
+    "bread-bin-7-0011": "5bfa2ad6fe9d85f45b3070734b646c403b063d6bb14d9a2b98fac6064b731cf2",
 }
 
 
@@ -181,6 +187,36 @@ def test_loose_objects_stand_inside_what_carries_them(batch):
                 and np.all(lo[j, [0, 2]] <= centre[i, [0, 2]]) and np.all(centre[i, [0, 2]] <= hi[j, [0, 2]])
             ]
             assert carriers, f"{path.name}: {obj.name} does not stand over a carrier"
+
+
+def test_the_goal_is_blocked_by_the_physics_goal_checks_measure(batch):
+    """The rays of the physics goal check, on the written meshes: the goal does not hold yet.
+
+    Measured with the full clearance (not the generator's stricter one): less than
+    TOL.gen_goal_fraction of an exposed face is clear (one face for mode all, every
+    face for mode any)."""
+    for path in batch:
+        task, scene, _ = loaded(path)
+        scale = unit_scale(task.unit, "mm")
+        meshes = [(to_canonical(o.vertices, scene.up) * scale, o.faces) for o in scene.objects]
+        lo, hi = canonical_boxes(scene)
+        t = scene.index(task.target)
+        others = [m for k, m in enumerate(meshes) if k != t]
+        clear = [clear_fraction(lo[t], hi[t], face, others, TOL.gen_goal_grid, TOL.gen_goal_inside_mm,
+                                TOL.gen_goal_clearance_mm) for face in task.expose]
+        exposed = [c >= TOL.gen_goal_fraction for c in clear]
+        assert not (all(exposed) if task.expose_mode == "all" else any(exposed)), (path.name, clear)
+
+
+def test_a_layout_whose_goal_would_hold_is_drawn_again():
+    """Scene 22 of cans-shelf seed 7: its first layout had wide touching cans, half of each
+    side clear (the physics check found the goal already met); it is drawn again."""
+    rng = scene_rng(7, "cans-shelf", 22)
+    first = LAYOUTS["cans-shelf"](rng)
+    assert goal_clear_fractions(first) == {"left": 0.5, "right": 0.5} and not goal_blocked(first)
+    scene = generate_scene("cans-shelf", 7, 22)
+    meta = tomllib.loads(scene.task_text)["meta"]
+    assert meta["draws"] == 2 and meta["version"] == GENERATOR_VERSION == 2
 
 
 def test_the_goal_is_blocked_at_the_start(batch):

@@ -30,3 +30,43 @@ def test_generated_scene_settles_and_its_goal_does_not_hold_yet(generated, index
     with Verifier(scene, task) as verifier:
         assert not verifier.baseline.success
         assert max(mm for mm, _deg in verifier.world.drift.values()) < 0.5
+
+
+def test_the_generators_goal_measure_is_as_strict_as_the_physics_check(generated):
+    """The generator's blocked-goal measure (analogy.generate.exposure, TOL.gen_goal_*) uses the
+    physics goal check's parameters and, on the same rays, never sees less of a face clear."""
+    from analogy.constants import TOL
+    from analogy.frames import to_canonical, unit_scale
+    from analogy.generate.exposure import clear_fraction
+    from sim.goal import RAY_START_INSIDE_M
+    from sim.params import CheckParams
+
+    check = CheckParams()
+    assert (TOL.gen_goal_fraction, TOL.gen_goal_clearance_mm, TOL.gen_goal_grid) == (
+        check.fraction, check.clearance_mm, check.grid)
+    assert TOL.gen_goal_inside_mm == RAY_START_INSIDE_M * 1e3
+    for path in generated:
+        task = load_task(path)
+        scene = load_scene(task.scene_file, task.unit, task.up)
+        scale = unit_scale(task.unit, "mm")
+        meshes = [(to_canonical(o.vertices, task.up) * scale, o.faces) for o in scene.objects]
+        t = scene.index(task.target)
+        lo, hi = meshes[t][0].min(axis=0), meshes[t][0].max(axis=0)
+        others = [m for k, m in enumerate(meshes) if k != t]
+        with Verifier(scene, task) as verifier:
+            physics = verifier.baseline.exposed
+        for face in task.expose:
+            ours = clear_fraction(lo, hi, face, others, check.grid, TOL.gen_goal_inside_mm, check.clearance_mm)
+            assert ours >= physics[face], (path.name, face, ours, physics[face])
+
+
+@pytest.mark.parametrize("index", [0, 8, 22, 39])
+def test_wide_touching_cans_no_longer_give_a_goal_that_holds(tmp_path, index):
+    """Before the generator measured the goal as the physics check does, these cans-shelf
+    scenes of seed 7 were written with the goal already met (GoalAlreadyMetError)."""
+    from analogy.generate import generate_scene, write_scene
+
+    task = load_task(write_scene(generate_scene("cans-shelf", 7, index), tmp_path))
+    scene = load_scene(task.scene_file, task.unit, task.up)
+    with Verifier(scene, task) as verifier:
+        assert not verifier.baseline.success
