@@ -447,7 +447,8 @@ def cmd_kb_path(args) -> int:
 def cmd_generate(args) -> int:
     from analogy.generate import generate
 
-    paths = generate(args.family, args.count, args.seed, args.out_dir, progress=Progress("generate", args.quiet))
+    paths = generate(args.family, args.count, args.seed, args.out_dir, progress=Progress("generate", args.quiet),
+                     turn=args.turn, tilt=args.tilt, cloud=args.as_cloud)
     print(f"wrote {len(paths)} scene(s) to {args.out_dir}")
     return EXIT_OK
 
@@ -624,12 +625,21 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("generate", help="write random scenes with task files, deterministic for a seed",
                        description="Generate physically plausible scenes of a family (or 'all'), each turned about "
-                                   "the up axis by a multiple of 90 degrees, in mm, cm or m; every goal is blocked "
-                                   "at the start.")
+                                   "the up axis by a multiple of 90 degrees (or any angle, --turn any), in mm, cm "
+                                   "or m; every goal is blocked at the start.")
     p.add_argument("family", choices=FAMILIES + ("all",), help="scene family")
     p.add_argument("out_dir", metavar="OUT_DIR", help="folder to write into (created if missing)")
     p.add_argument("--count", type=int, default=10, metavar="N", help="number of scenes (default 10)")
     p.add_argument("--seed", type=int, default=0, metavar="S", help="random seed (default 0)")
+    p.add_argument("--turn", choices=("quarter", "any"), default="quarter",
+                   help="turn each scene about up by a multiple of 90 degrees (quarter, the default: seeds give "
+                        "the scenes they always gave) or by any angle (the same layouts, turned; no [build])")
+    p.add_argument("--tilt", action="store_true",
+                   help="lean one book or bread slice on its neighbour or a wall (5-20 degrees) where one fits "
+                        "and stays at rest (no [build])")
+    p.add_argument("--as-cloud", action="store_true",
+                   help="also write each scene as one labelled point cloud <name>.ply (binary PLY, a per-point "
+                        "int 'label' and 'obj_info label K NAME' lines; see analogy.generate.cloud)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_generate)
 

@@ -58,6 +58,11 @@ class Tolerances:
                         the clearance less this margin (mm): stricter than the physics check by the
                         drift a scene may show while settling and still be at rest (0.5 mm), so
                         settling cannot expose a face the generator saw blocked.
+    gen_cloud_spacing_mm mean spacing (mm) of the surface samples of ``generate --as-cloud``: one
+                        point per 4 x 4 mm, coarser than a depth camera at arm's length (about
+                        1 mm), which keeps a shelf scene to some 10^5 points, yet a 12 mm bread
+                        slice still gets points across its narrowest face.
+    gen_cloud_min_points ... and at least this many points per object, however small.
     """
 
     contact_mm: float = 3.0
@@ -77,6 +82,8 @@ class Tolerances:
     gen_goal_grid: int = 8
     gen_goal_inside_mm: float = 0.5
     gen_goal_margin_mm: float = 0.5
+    gen_cloud_spacing_mm: float = 4.0
+    gen_cloud_min_points: int = 200
 
 
 @dataclass(frozen=True)

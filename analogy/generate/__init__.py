@@ -38,7 +38,8 @@ Families (:data:`FAMILIES`), after the dissertation's evaluation scenes
                    still = the two neighbours.
 
 Every scene is then turned about the up axis by a random number of quarter
-turns (counter-clockwise seen from above; the goal's face names turn with it),
+turns (counter-clockwise seen from above; the goal's face names turn with it;
+``turn="any"``: by any angle, see :mod:`analogy.generate.turning`),
 shifted by a random whole-mm offset, written in mm, cm or m, and a share
 (:data:`Z_UP_SHARE`) is written z-up instead of y-up.
 
@@ -73,16 +74,21 @@ The package, by job:
 ``taskfile``    the scene frame (shift, up axis, unit) and the task file text
 ``checks``      argument checks, physical sanity, the goal blocked at the start
 ``exposure``    the clear fraction of a box face by rays, as the physics goal check measures it
+``tilting``     leaning a book or a slice on its neighbour (``tilt=True``)
+``meshes``      meshes of a layout, and scenes turned by any angle or with a leaning part
+``cloud``       the scene as one labelled point cloud, binary PLY (``cloud=True``)
 ``scenes``      drawing, writing and batches of scenes
 =============== ==============================================================
 """
 
+from .cloud import CLOUD_STREAM
 from .families import FAMILIES, LAYOUTS
 from .placement import MIN_GAP_MM, Layout, Part
 from .scenes import (
     ALL,
     GENERATOR_VERSION,
     MAX_OFFSET_MM,
+    TURNS,
     UNIT_CHOICES,
     Z_UP_SHARE,
     GeneratedScene,
@@ -93,16 +99,18 @@ from .scenes import (
     write_scene,
 )
 from .taskfile import CAN_SEGMENTS
-from .turning import turn_matrix, turned_face
+from .turning import nearest_face, turn_matrix, turned_face, up_rotation
 
 __all__ = [
     "ALL",
     "CAN_SEGMENTS",
+    "CLOUD_STREAM",
     "FAMILIES",
     "GENERATOR_VERSION",
     "LAYOUTS",
     "MAX_OFFSET_MM",
     "MIN_GAP_MM",
+    "TURNS",
     "UNIT_CHOICES",
     "Z_UP_SHARE",
     "GeneratedScene",
@@ -111,8 +119,10 @@ __all__ = [
     "family_of",
     "generate",
     "generate_scene",
+    "nearest_face",
     "scene_rng",
     "turn_matrix",
     "turned_face",
+    "up_rotation",
     "write_scene",
 ]

@@ -13,14 +13,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..builder import box_mesh, cylinder_mesh, physics_problems
+from ..builder import physics_problems
 from ..constants import TOL
 from ..contact import default_tolerance, exact_contacts
 from ..errors import AnalogyError, BadValueError
 from ..frames import FACE_INDEX, to_canonical
 from .exposure import clear_fraction
-from .placement import UM_PER_MM, Layout, Part
-from .taskfile import CAN_SEGMENTS, UM_PER_UNIT
+from .meshes import part_mesh
+from .placement import UM_PER_MM, Layout
+from .taskfile import UM_PER_UNIT
 
 
 def check_family(family, valid) -> str:
@@ -59,16 +60,6 @@ def check_goal_blocked(objects, target: int, expose, mode: str, up: str, unit: s
     if not (all(blocked) if mode == "all" else any(blocked)):
         raise AnalogyError(f"generator bug: scene {where}: the goal {list(expose)} ({mode}) already holds; "
                            f"levels of the target {levels[0].tolist()}")
-
-
-def part_mesh(part: Part) -> tuple[np.ndarray, np.ndarray]:
-    """(k, 3) vertices (mm, canonical layout frame) and (m, 3) faces of a part, as the scene will hold it."""
-    lower, upper = np.array(part.lower) / UM_PER_MM, np.array(part.upper) / UM_PER_MM
-    if part.shape == "box":
-        return box_mesh(lower, upper)
-    base = (lower + upper) / 2.0
-    base[1] = lower[1]
-    return cylinder_mesh(base, "y", (upper[0] - lower[0]) / 2.0, upper[1] - lower[1], CAN_SEGMENTS)
 
 
 def goal_clear_fractions(layout: Layout) -> dict[str, float]:

@@ -45,6 +45,10 @@ class Part:
     lower, upper : (3,) int corners of its axis-aligned box; a ``cylinder``
                    stands upright (axis +y) with equal x and z extents (its diameter)
     label        : what it is, for the comment above its table ("book 2 of 5")
+    lean_um      : 0 for an upright part; else the box leans about its bottom edge on
+                   the +x side (> 0) or the -x side (< 0), turning about the depth
+                   axis (z) until the top edge on that side has moved this many µm
+                   along x (see :mod:`analogy.generate.tilting`)
     """
 
     label: str
@@ -53,6 +57,7 @@ class Part:
     upper: tuple[int, int, int]
     color: tuple[float, float, float]
     static: bool = False
+    lean_um: int = 0
 
 
 @dataclass

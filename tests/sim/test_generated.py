@@ -70,3 +70,38 @@ def test_wide_touching_cans_no_longer_give_a_goal_that_holds(tmp_path, index):
     scene = load_scene(task.scene_file, task.unit, task.up)
     with Verifier(scene, task) as verifier:
         assert not verifier.baseline.success
+
+
+@pytest.mark.parametrize("family, index", [("books-shelf", 7), ("books-shelf", 10), ("books-shelf", 14),
+                                           ("bread-bin", 1), ("bread-bin", 2), ("bread-bin", 3)])
+def test_a_leaning_book_or_slice_stays_at_rest(tmp_path, family, index):
+    """generate --tilt: the leaning part and its neighbour settle within the at-rest tolerance."""
+    from analogy.generate import generate_scene, write_scene
+
+    scene_g = generate_scene(family, 3, index, tilt=True)
+    assert "lean" in load_task_text(scene_g)["parameters"]
+    task = load_task(write_scene(scene_g, tmp_path))
+    scene = load_scene(task.scene_file, task.unit, task.up)
+    with Verifier(scene, task) as verifier:
+        assert not verifier.baseline.success
+        assert max(mm for mm, _deg in verifier.world.drift.values()) < 0.5
+
+
+def test_scenes_turned_by_any_angle_settle(tmp_path):
+    """generate --turn any: every family's scenes are at rest (their goal check needs oriented faces, issue 12)."""
+    from sim.world import World
+
+    for path in generate("all", len(FAMILIES), 2026, tmp_path, turn="any"):
+        task = load_task(path)
+        scene = load_scene(task.scene_file, task.unit, task.up)
+        world = World(scene, task)  # strict: UnstableSceneError if anything moves while settling
+        try:
+            assert max(mm for mm, _deg in world.drift.values()) < 0.5
+        finally:
+            world.close()
+
+
+def load_task_text(generated) -> dict:
+    import tomllib
+
+    return tomllib.loads(generated.task_text)["meta"]
