@@ -153,8 +153,36 @@ def _sane(layout) -> bool:
     """A (leaning) layout passes the physics sanity check and keeps its goal blocked."""
     objects = layout_objects(layout, [f"part {k + 1}" for k in range(len(layout.parts))])
     static = [o.name for o, part in zip(objects, layout.parts) if part.static]
-    near_gap = TOL.gen_near_gap_mm
-    return not physics_problems(objects, static=static, up="y", near_gap=near_gap) and goal_blocked(layout)
+    return not physics_problems(objects, static=static, up="y", near_gap=TOL.gen_near_gap_mm) and goal_blocked(layout)
+
+
+def _turn(turn: str, quarter_turns: int, seed: int, family: str, index: int):
+    """(degrees, (3, 3) rotation, quarter turns or None) of the scene's turn about up."""
+    if turn == "any":
+        degrees = round(0.01 * int(scene_rng(seed, family, index, TURN_STREAM).integers(36000)), 2)
+        return degrees, up_rotation(degrees), None
+    return 90.0 * quarter_turns, turn_matrix(quarter_turns), quarter_turns
+
+
+def _objects(layout, names, static, rotation, quarter, offset, up: str, unit: str, where: str):
+    """(placed parts or None, ObjectSpecs, SceneObjects) of the scene, checked.
+
+    Axis-aligned scenes are described by [build] and built as ``analogy build``
+    builds them, then checked in the scene frame; the others are checked in the
+    layout frame (axis-aligned but for a leaning part), then turned.
+    """
+    if quarter is not None and not any(part.lean_um for part in layout.parts):
+        placed = [place(part, n, rotation, offset, up, unit) for part, n in zip(layout.parts, names)]
+        specs = tuple(p.spec for p in placed)
+        objects = tuple(build_meshes(specs))
+        expose = tuple(turned_face(f, quarter) for f in layout.expose)
+        check_physics(objects, static, up, unit, where)
+        check_goal_blocked(objects, layout.target, expose, layout.expose_mode, up, unit, where)
+        return placed, specs, objects
+    layout_objs = layout_objects(layout, names)
+    check_physics(layout_objs, static, "y", "mm", where)
+    check_goal_blocked(layout_objs, layout.target, layout.expose, layout.expose_mode, "y", "mm", where)
+    return None, (), tuple(scene_objects(layout_objs, rotation, offset, up, unit))
 
 
 def generate_scene(family: str, seed: int, index: int, turn: str = "quarter", tilt: bool = False) -> GeneratedScene:
@@ -170,36 +198,19 @@ def generate_scene(family: str, seed: int, index: int, turn: str = "quarter", ti
     seed, index = check_count("seed", seed), check_count("index", index)
     turn = _check_turn(turn)
     rng = scene_rng(seed, family, index)
-    where = f"{family}-{seed}-{index:04d} (family {family}, seed {seed}, index {index})"
+    name = f"{family}-{seed}-{index:04d}"
+    where = f"{name} (family {family}, seed {seed}, index {index})"
     layout, draws = _blocked_layout(family, rng, where)
     unit, up, turns, offset = _placement(rng)
     if tilt:
         layout = lean_one(layout, scene_rng(seed, family, index, TILT_STREAM), _sane)
-    if turn == "any":
-        degrees = round(0.01 * int(scene_rng(seed, family, index, TURN_STREAM).integers(36000)), 2)
-        rotation, quarter = up_rotation(degrees), None
-    else:
-        degrees, rotation, quarter = 90.0 * turns, turn_matrix(turns), turns
-    name = f"{family}-{seed}-{index:04d}"
+    degrees, rotation, quarter = _turn(turn, turns, seed, family, index)
     names = [f"Object.{k + 1}" for k in range(len(layout.parts))]
     static = tuple(n for part, n in zip(layout.parts, names) if part.static)
-    target = names[layout.target]
-    still = tuple(names[k] for k in layout.still)
+    target, still = names[layout.target], tuple(names[k] for k in layout.still)
     expose = tuple(turned_face(f, quarter) if quarter is not None else nearest_face(f, rotation)
                    for f in layout.expose)
-    leaning = any(part.lean_um for part in layout.parts)
-    if quarter is not None and not leaning:  # described by [build], built as analogy build builds it
-        placed = [place(part, n, rotation, offset, up, unit) for part, n in zip(layout.parts, names)]
-        specs = tuple(p.spec for p in placed)
-        objects = tuple(build_meshes(specs))
-        check_physics(objects, static, up, unit, where)
-        check_goal_blocked(objects, layout.target, expose, layout.expose_mode, up, unit, where)
-    else:  # checked in the layout frame (axis-aligned but for a leaning part), then turned
-        placed, specs = None, ()
-        layout_objs = layout_objects(layout, names)
-        check_physics(layout_objs, static, "y", "mm", where)
-        check_goal_blocked(layout_objs, layout.target, layout.expose, layout.expose_mode, "y", "mm", where)
-        objects = tuple(scene_objects(layout_objs, rotation, offset, up, unit))
+    placed, specs, objects = _objects(layout, names, static, rotation, quarter, offset, up, unit, where)
     meta = {
         "generator": "analogy.generate", "version": GENERATOR_VERSION, "family": family, "seed": seed,
         "index": index, "draws": draws, "unit": unit, "up": up,
