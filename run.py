@@ -417,6 +417,43 @@ def cmd_eval(args) -> int:
     return EXIT_OK
 
 
+def cmd_fit_weights(args) -> int:
+    from evaluation.fitting import fit_weights, weights_toml
+    from pipeline import check_ops, open_knowledge
+
+    with open_knowledge(args.kb) as kb:
+        examples = kb.examples()
+    fit = fit_weights(args.suite, examples, check_ops(args.ops), samples=args.samples, seed=args.seed,
+                      folds=args.folds, progress=Progress("fit", args.quiet or args.json))
+    data = fit.to_dict()
+    cv = data["cross_validated_top1"]
+    pairs = data["pairs_of_scene_and_op"]
+    comment = (f"Scorer weights fitted by analogy fit-weights to top-1 physics success.\n"
+               f"suite: {' '.join(str(p) for p in args.suite)}; knowledge: {args.kb or 'shipped'}; ops: {args.ops}\n"
+               f"{fit.vectors} weight vectors (seed {args.seed}); chosen #{fit.chosen} (0 = legacy)\n"
+               f"training top-1: fitted {fit.fitted_top1}/{pairs}, legacy {fit.legacy_top1}/{pairs}\n"
+               f"{len(fit.folds)}-fold cross-validated top-1: fitted {cv['fitted']}/{pairs}, legacy {cv['legacy']}/{pairs}")
+    text = weights_toml(fit.weights, comment)
+    if args.out:
+        out = Path(args.out)
+        try:
+            out.write_text(text, encoding="utf-8")
+        except OSError as exc:
+            raise UsageError(f"cannot write {out}: {exc.strerror or exc}") from None
+    if args.json:
+        _emit_json(data)
+    else:
+        print(comment.split("\n", 1)[1])
+        for f in fit.folds:
+            print(f"  fold {f['fold']}: {f['scenes']} scenes, fitted {f['fitted_top1']}, legacy {f['legacy_top1']} "
+                  f"(vector #{f['chosen']})")
+        if fit.errors:
+            print(f"{fit.errors} scene(s) could not be used")
+        if args.out:
+            print(f"wrote {args.out} (use it with --scorer {args.out})")
+    return EXIT_OK
+
+
 def cmd_build(args) -> int:
     from analogy.builder import build_scene
 
@@ -685,6 +722,24 @@ def build_parser() -> argparse.ArgumentParser:
                         "int 'label' and 'obj_info label K NAME' lines; see analogy.generate.cloud)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_generate)
+
+    p = sub.add_parser("fit-weights", help="fit the scorer's weights to physics outcomes on training scenes",
+                       description="Simulate, per training scene, the top-1 pair of every candidate weight vector "
+                                   "(the legacy weights and seeded perturbations), pick the vector with the most "
+                                   "top-1 successes, report k-fold cross-validated top-1 beside the legacy weights, "
+                                   "and write a weights file for --scorer. Use training scenes only: a figure "
+                                   "measured on them is a training figure.")
+    p.add_argument("suite", nargs="+", metavar="SUITE", help="training scene files, task files or folders of them")
+    p.add_argument("--kb", metavar="FILE", help="knowledge base (default: the shipped one); a scene's own examples "
+                                                "are never used for it")
+    p.add_argument("--out", metavar="WEIGHTS.toml", help="write the fitted weights here")
+    _ops_option(p, "count")
+    p.add_argument("--samples", type=int, default=64, metavar="N", help="perturbed weight vectors tried (default 64)")
+    p.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the perturbations (default 0)")
+    p.add_argument("--folds", type=int, default=5, metavar="K", help="cross-validation folds (default 5)")
+    p.add_argument("--json", action="store_true", help="print the fit as JSON")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_fit_weights)
 
     p = sub.add_parser("build", help="write a scene's OBJ/MTL from the description in its task file",
                        description="Build scene meshes from the [build] section of task files.")

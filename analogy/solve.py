@@ -111,6 +111,13 @@ def solve(
     return Solution(scene, target, box, levels, fractions, contact_method, tuple(candidates))
 
 
+def transfer_candidate(example: Example, rotation: int, scene: Scene, target: str, rank: int = 1) -> Candidate:
+    """One (example, rotation) pair carried onto ``target`` as a Candidate (score NaN: not ranked)."""
+    obj = scene.object(target)
+    return Candidate(rank=rank, example=example, rotation=NAMES[rotation], score=float("nan"), example_rank=rank,
+                     rotation_rank=1, suggestions=_transfer_all(example, rotation, scene, obj, obj.box))
+
+
 def _transfer_all(example: Example, rotation: int, scene: Scene, obj, box: Box) -> dict:
     """op -> Suggestion (or None) for one candidate: each taught operation carried onto the target."""
     moved = {}
