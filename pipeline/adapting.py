@@ -7,8 +7,10 @@ the vector tilted within a cone toward open space (up, or the target's least
 blocked side); a longer or shorter stroke. Which changes come first depends on
 how the trial failed:
 
-- refused before simulating (the effector could not get there): move the
-  point, then tilt, then both;
+- refused before simulating (the effector could not get there): for a pull,
+  the centre of the face the point lies on (on a cylinder, where the surface
+  faces the way the box face does) and the centre of the target's least
+  blocked face; then move the point, then tilt, then both;
 - simulated but the goal faces were not free enough: a longer stroke, then
   tilt, then move the point;
 - simulated but something fell or a ``still`` object moved: tilt up, a
@@ -136,8 +138,10 @@ def variants(problem, target: str, candidate: Candidate, op: str, result, fracti
         return Variant(p_new, vec, Adaptation(rank, d_mm, p_dir, t_deg, t_dir, stroke))
 
     if result.stage == "rejected":
-        plan = [v(new_point=moves[0]), v(new_point=moves[1]), v(tilt=tilts[0]), v(tilt=tilts[1]),
-                v(new_point=moves[0], tilt=tilts[0])]
+        centres = ([_face_centre(obj, point, face, scene.up) for face in (None, _least_blocked(fractions))]
+                   if op == "pull" else [])
+        plan = [*(v(new_point=c) for c in centres), v(new_point=moves[0]), v(new_point=moves[1]), v(tilt=tilts[0]),
+                v(tilt=tilts[1]), v(new_point=moves[0], tilt=tilts[0])]
     elif "exposed" in result.failures and not ({"still", "dropped"} & set(result.failures)):
         longer = used * LONGER if used else None
         plan = [v(stroke=longer) if longer else None, v(stroke=high), v(tilt=tilts[0], stroke=longer),
@@ -165,6 +169,24 @@ def _face_normal(box, point: np.ndarray) -> np.ndarray:
     normal = np.zeros(3)
     normal[nearest % 3] = -1.0 if nearest < 3 else 1.0
     return normal
+
+
+def _least_blocked(fractions) -> str:
+    """The face with the least blocked fraction (NaN counts as blocked); ties in FACES order."""
+    blocked = [1.0 if np.isnan(f) else float(f) for f in fractions]
+    return FACES[int(np.argmin(blocked))]
+
+
+def _face_centre(obj, point: np.ndarray, face: str | None, up: str):
+    """(point on the mesh, shift) for the centre of ``face`` of the target's box (None: the face
+    ``point`` lies on), moved onto the mesh; (None, None) when that is where the point already is."""
+    box = obj.box
+    normal = _face_normal(box, point) if face is None else scene_normals(up)[FACES.index(face)]
+    centre = box.center + normal * box.half_size
+    on_mesh = closest_surface_points(centre[None], obj.vertices, obj.faces)[0]
+    if np.allclose(on_mesh, point):
+        return None, None
+    return on_mesh, on_mesh - point
 
 
 def _moved(problem, obj, point: np.ndarray, share: float):

@@ -101,3 +101,17 @@ def test_an_adapted_success_is_never_a_top1_success(tmp_path):
         r = scene.ops["push"]
         if r.adapted:
             assert r.success_with_fallback and not r.top1_success
+
+
+def test_a_refused_pull_first_tries_the_face_centres(box_corner):
+    problem, solution = box_corner
+    candidate = next(c for c in solution.candidates if c.suggestions["pull"] is not None)
+    obj = problem.scene.object(problem.target)
+    found = variants(problem, problem.target, candidate, "pull", Failed("rejected", ("rejected",), 0.0),
+                     solution.fractions, (20.0, 150.0))
+    box = obj.box
+    centres = [box.center + n * box.half_size for n in np.eye(3).tolist() + (-np.eye(3)).tolist()]
+    first = found[0].point
+    # The first variant lies on the mesh straight out from a face centre of the box.
+    assert any(np.allclose(closest_surface_points(np.array(c)[None], obj.vertices, obj.faces)[0], first)
+               for c in centres)
