@@ -195,6 +195,12 @@ def cmd_inspect(args) -> int:
     from analogy.teach import object_table
 
     problem = _problem(args)
+    if args.target:
+        problem = problem.with_target(args.target)
+    if args.render:
+        from pipeline.pictures import render_scene
+
+        print(f"wrote {render_scene(problem, args.render)}", file=sys.stderr)
     if args.json:
         _emit_json(problem.inspection(args.contact, args.tolerance))
         return EXIT_OK
@@ -517,6 +523,9 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Load a scene, analyse contacts and list every object.")
     _scene_options(p)
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    p.add_argument("--render", metavar="FILE.png",
+                   help="also draw the scene: objects named, the target's faces named, the up axis")
+    p.add_argument("--target", metavar="NAME", help="the object whose faces are named (default: the task file's)")
     p.set_defaults(func=cmd_inspect)
 
     p = sub.add_parser("teach", help="teach a target's push / pull / spatula by answering prompts",

@@ -26,6 +26,7 @@ from sim.params import ActionParams, CheckParams, PhysicsParams
 from .problem import Problem
 
 if TYPE_CHECKING:
+    from sim.render import TrialCaption
     from sim.verify import TrialResult
 
 
@@ -112,6 +113,7 @@ def verify(
     check=None,
     render_dir=None,
     progress=None,
+    record=None,
 ) -> VerifiedSolution:
     """Simulate the solution's candidates (see the module docstring).
 
@@ -119,8 +121,13 @@ def verify(
     ops        : operations to verify, in any order (run in OPERATIONS order)
     verify_all : simulate every candidate, not only until the first success per operation
     actions, check : overrides of the action and goal-check parameters (:func:`sim_settings`)
-    render_dir : folder for before/after PNGs of every trial (created; checked before simulating)
+    render_dir : folder for a picture of every trial (before and at the check, side by side, with
+                 what happened written on it) and a contact sheet of them all (created; checked
+                 before simulating)
     progress   : progress(done, total) after each candidate
+    record     : record(verifier, trial, recorder) after each trial, the trial having been run
+                 with a :class:`sim.recording.Recorder` (the browser viewer replays them); results
+                 are the same with or without it
     """
     ops = check_ops(ops)
     folder = require_render_dir(render_dir)
@@ -130,6 +137,7 @@ def verify(
     trials: list[Trial] = []
     first: dict = {op: None for op in ops}
     images: list[Path] = []
+    pictures: list = []
     from sim.verify import Verifier
 
     with Verifier(solution.scene, task, physics=settings.physics, actions=settings.actions,
@@ -137,16 +145,28 @@ def verify(
         for done, (candidate, op) in enumerate(jobs, start=1):
             if first[op] is None or verify_all:
                 s = candidate.suggestions[op]
-                result = verifier.trial(op, s.surface_point, s.vector)
+                recorder = None if folder is None and record is None else _recorder()
+                result = verifier.trial(op, s.surface_point, s.vector, recorder=recorder)
                 trial = Trial(candidate, op, result)
                 trials.append(trial)
                 if result.success and first[op] is None:
                     first[op] = trial
+                if record is not None:
+                    record(verifier, trial, recorder)
                 if folder is not None:
-                    images.extend(_render(verifier, trial, folder))
+                    pictures.append(_render(verifier, trial, recorder, folder, settings.check))
+                    images.append(pictures[-1][0])
             if progress is not None:
                 progress(done, len(jobs))
+        if len(pictures) > 1:
+            images.append(_sheet([image for _, image in pictures], folder / f"{solution.scene.name}-trials.png"))
     return VerifiedSolution(solution, ops, tuple(trials), first, tuple(images))
+
+
+def _recorder():
+    from sim.recording import Recorder
+
+    return Recorder()
 
 
 def taught_solution(problem: Problem, example: Example) -> Solution:
@@ -176,20 +196,34 @@ def check_taught(problem: Problem, example: Example, actions=None, check=None) -
     return verify(problem, solution, ops=ops, verify_all=True, actions=actions, check=check)
 
 
-def _render(verifier, trial: Trial, folder: Path) -> list[Path]:
-    """Before and after PNGs of one trial, the suggestion drawn as an arrow."""
-    from sim.render import render_png
+def caption(trial: Trial, scene) -> "TrialCaption":
+    """The title of a trial's picture in ``scene`` (the analogy Scene solved): :class:`sim.render.TrialCaption`."""
+    from sim.render import TrialCaption
+
+    c, result = trial.candidate, trial.result
+    s = c.suggestions[trial.op]
+    return TrialCaption(
+        scene=scene.name, rank=c.rank, op=trial.op,
+        source=f"{c.example.scene}:{c.example.target or '?'} #{c.example.id}", rotation=c.rotation,
+        success=result.success, reason=result.reason, refused=result.stage == "rejected",
+        point=tuple(float(x) for x in s.surface_point), vector=tuple(float(x) for x in s.vector), unit=scene.unit,
+    )
+
+
+def _render(verifier, trial: Trial, recorder, folder: Path, check) -> tuple[Path, object]:
+    """The picture of one trial (:func:`sim.render.trial_image`): (path, image)."""
+    from sim.render import trial_image, write_png
 
     world = verifier.world
-    s = trial.candidate.suggestions[trial.op]
     stem = f"{world.scene.name}-rank{trial.candidate.rank}-{trial.op}"
-    world.reset()
-    arrow = (s.surface_point, s.vector, trial.op)
-    before = render_png(world, folder / f"{stem}-before.png", highlight=world.task.target, arrow=arrow)
-    after = render_png(
-        world, folder / f"{stem}-after.png", highlight=world.task.target, arrow=arrow, poses=trial.result.final_poses
-    )
-    return [before, after]
+    image = trial_image(world, caption(trial, world.scene), recorder, check, trial.result.final_poses)
+    return write_png(image, folder / f"{stem}.png"), image
+
+
+def _sheet(images, path: Path) -> Path:
+    from sim.render import contact_sheet, write_png
+
+    return write_png(contact_sheet(images), path)
 
 
 def verified_to_dict(verified: VerifiedSolution) -> dict:

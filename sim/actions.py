@@ -361,8 +361,12 @@ def attach(world: World, plan_: Plan, params: ActionParams) -> Effector:
     return Effector(uid, cid, plan_.orientation)
 
 
-def drive(world: World, effector: Effector, plan_: Plan, params: ActionParams) -> int:
-    """Move the effector's pivot through the plan's waypoints at ``speed_mm_s``; returns steps taken."""
+def drive(world: World, effector: Effector, plan_: Plan, params: ActionParams, on_step=None) -> int:
+    """Move the effector's pivot through the plan's waypoints at ``speed_mm_s``; returns steps taken.
+
+    on_step : optional callable(), called after every physics step (the viewer records poses); it
+              must only read the world
+    """
     c = world.client
     dt = world.physics.time_step_s
     per_step = params.speed_mm_s * 1e-3 * dt
@@ -374,6 +378,8 @@ def drive(world: World, effector: Effector, plan_: Plan, params: ActionParams) -
             pivot = position + (waypoint - position) * (k / n)
             _move(effector, pivot, params, c)
             p.stepSimulation(physicsClientId=c)
+            if on_step is not None:
+                on_step()
         position = np.asarray(waypoint, dtype=np.float64)
         steps += n
     return steps

@@ -83,14 +83,21 @@ def face_rays(world: World, face: str, grid: int, clearance_m: float) -> tuple[n
     return points_m - inside * normal_now, points_m + clearance_m * normal_now
 
 
-def exposed_fraction(world: World, face: str, check: CheckParams) -> float:
-    """Fraction (0..1) of a target face that is clear for ``check.clearance_mm``."""
+def face_samples(world: World, face: str, check: CheckParams) -> tuple[np.ndarray, np.ndarray]:
+    """The exposure check's samples of one target face: (n, 3) points on the face (m, world)
+    and (n,) bool, True where the sample is clear for ``check.clearance_mm``."""
     start, end = face_rays(world, face, check.grid, check.clearance_mm * 1e-3)
     starts = np.concatenate([start, end]).tolist()
     ends = np.concatenate([end, start]).tolist()
     hits = p.rayTestBatch(starts, ends, collisionFilterMask=SCENE_MASK, physicsClientId=world.client)
     hit = np.array([h[0] >= 0 for h in hits]).reshape(2, -1).any(axis=0)
-    return float(1.0 - hit.mean())
+    return start, ~hit
+
+
+def exposed_fraction(world: World, face: str, check: CheckParams) -> float:
+    """Fraction (0..1) of a target face that is clear for ``check.clearance_mm``."""
+    _, free = face_samples(world, face, check)
+    return float(1.0 - (~free).mean())  # as before the split: same bits
 
 
 def final_poses(world: World) -> dict:

@@ -134,8 +134,12 @@ class Verifier:
     def __exit__(self, *exc) -> None:
         self.close()
 
-    def trial(self, op: str, point, vector, actions: ActionParams | None = None) -> TrialResult:
-        """Perform one suggestion (op in push/pull/spatula; point, vector (3,) scene units and frame)."""
+    def trial(self, op: str, point, vector, actions: ActionParams | None = None, recorder=None) -> TrialResult:
+        """Perform one suggestion (op in push/pull/spatula; point, vector (3,) scene units and frame).
+
+        recorder : optional :class:`sim.recording.Recorder` (the viewer and the pictures): it reads
+                   poses while the trial runs and never changes it; the result is the same without it
+        """
         params = actions if actions is not None else self.actions
         op, point, vector = _actions.check_suggestion(op, point, vector)
         start = time.perf_counter()
@@ -150,15 +154,18 @@ class Verifier:
                 stage="rejected", failures=("rejected",), wall_s=time.perf_counter() - start, **suggestion,
             )  # fmt: skip
         effector = _actions.attach(world, planned, params)
+        on_step = None if recorder is None else recorder.begin(world, planned, effector)
         try:
-            steps = _actions.drive(world, effector, planned, params)
+            steps = _actions.drive(world, effector, planned, params, on_step=on_step)
             hold = _steps(params.hold_s, world)
-            world.step(hold)
+            _step(world, hold, on_step)
             goal = measure(world, self.check)
+            if recorder is not None:
+                recorder.at_check(world, self.check)
         finally:  # never leave an effector in the world: the next reset expects none
             _actions.release(world, effector)
         settle = _steps(params.release_s, world)
-        world.step(settle)
+        _step(world, settle, None if recorder is None else recorder.released_step(world))
         released = measure(world, self.check)
         return TrialResult(
             goal.success, goal.reason, goal.exposed, goal.moved, goal.final_poses, released,
@@ -170,6 +177,16 @@ class Verifier:
     def run(self, suggestions, actions: ActionParams | None = None) -> list[TrialResult]:
         """Trials of many suggestions, each an (op, point, vector) triple, in order."""
         return [self.trial(op, point, vector, actions) for op, point, vector in suggestions]
+
+
+def _step(world: World, n: int, on_step) -> None:
+    """world.step(n), calling on_step() after each step when given (the same steps either way)."""
+    if on_step is None:
+        world.step(n)
+        return
+    for _ in range(n):
+        world.step(1)
+        on_step()
 
 
 def _steps(seconds: float, world: World) -> int:

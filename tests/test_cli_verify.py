@@ -73,13 +73,27 @@ def test_exit_1_when_no_operation_succeeds(capsys, tmp_path):
     assert "no candidate succeeded" in out
 
 
-def test_render_writes_before_and_after_pngs(capsys, kb, tmp_path):
+def test_render_writes_a_picture_per_trial_and_a_contact_sheet(capsys, kb, tmp_path):
     folder = tmp_path / "renders"
-    code, _, err = cli(capsys, "solve", SCENES / "cans-shelf.obj", "--kb", kb, "--verify", "--ops", "pull", "--render", folder, "--quiet")
+    code, out, err = cli(capsys, "solve", SCENES / "cans-shelf.obj", "--kb", kb, "--verify", "--verify-all", "--ops", "pull",
+                         "--render", folder, "--quiet", "--json")
     assert code == 0, err
-    images = sorted(folder.glob("*.png"))
-    assert len(images) >= 2 and any("before" in p.name for p in images) and any("after" in p.name for p in images)
-    assert all(p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for p in images)
+    trials = json.loads(out)["trials"]
+    pictures = sorted(folder.glob("cans-shelf-rank*-pull.png"))
+    assert len(pictures) == len(trials) > 1
+    sheet = folder / "cans-shelf-trials.png"
+    assert sheet.is_file()
+    assert all(p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for p in [*pictures, sheet])
+
+
+def test_inspect_render_draws_the_scene(capsys, tmp_path):
+    from tests.sim.test_render import read_png
+
+    code, out, err = cli(capsys, "inspect", SCENES / "bread.obj", "--render", tmp_path / "bread.png")
+    assert code == 0 and "wrote" in err and "Object.1" in out
+    image = read_png((tmp_path / "bread.png").read_bytes())
+    assert image.shape[1] == 800 and image.shape[0] > 600  # the scene under a title line
+    assert cli(capsys, "inspect", SCENES / "bread.obj", "--render", tmp_path / "no" / "x.png")[0] == 2
 
 
 def test_save_stores_the_first_successes_as_a_simulated_example(capsys, kb):

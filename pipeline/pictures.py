@@ -1,0 +1,21 @@
+"""Pictures of a problem's scene (``inspect --render``); trial pictures are made by :func:`pipeline.verify`."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .problem import Problem
+
+
+def render_scene(problem: Problem, path, size: tuple[int, int] = (800, 600)) -> Path:
+    """Write a PNG of the scene as its file has it: objects named, the target's faces named, the up axis.
+
+    The scene is built in pybullet without settling checks (a hand-made OBJ that would not
+    stand still is still drawn, at its file poses). Returns the path.
+    """
+    from sim.render import require_png_path, scene_image, write_png
+    from sim.world import World
+
+    path = require_png_path(path)
+    with World(problem.scene, problem.task, strict=False) as world:
+        return write_png(scene_image(world, size), path)
