@@ -12,6 +12,7 @@ import argparse
 import json
 import logging
 import sys
+import time
 from pathlib import Path
 
 from analogy.errors import AnalogyError, UsageError
@@ -273,6 +274,38 @@ def _replay(path):
         return answer
 
     return ask
+
+
+def cmd_view(args) -> int:
+    from pipeline import SolveOptions, check_ops
+
+    try:
+        from viewer import Session
+        from viewer.web import ViewerServer
+    except ImportError as exc:
+        raise UsageError(f"the viewer needs viser ({exc.name} is missing): pip install -e '.[view]'") from None
+    problem = _problem(args)
+    if args.target:
+        problem = problem.with_target(args.target)
+    actions, check = _action_overrides(args)
+    session = Session(problem, knowledge=args.kb, save_kb=args.kb, verify=args.verify, ops=check_ops(args.ops),
+                      options=SolveOptions(contact=args.contact, tolerance=args.tolerance), actions=actions, check=check)
+    try:
+        server = ViewerServer(session, host=args.host, port=args.port)
+    except OSError as exc:
+        raise UsageError(f"cannot serve on {args.host}:{args.port}: {exc.strerror or exc}") from None
+    try:
+        if args.save:
+            path = server.save_recording(args.save)
+            print(f"wrote {path}: a viser recording. To view it without analogy, serve viser's web client "
+                  f"(the folder viser/client/build of the viser package) and {path.name} from one folder with any "
+                  f"static web server and open /?playbackPath=/{path.name}")
+            return EXIT_OK
+        print(f"viewer at {server.url} (Ctrl-C stops it)", flush=True)
+        while True:
+            time.sleep(1.0)
+    finally:
+        server.close()
 
 
 def cmd_kb(args) -> int:
@@ -541,6 +574,27 @@ def build_parser() -> argparse.ArgumentParser:
                    help="simulate what was taught on its own scene (the task file's goal) and warn before saving if it fails")
     _action_options(v)
     p.set_defaults(func=cmd_teach)
+
+    p = sub.add_parser("view", help="an interactive 3D view in the browser: candidates, trials, teaching",
+                       description="Serve a 3D view of the scene (viser; pip install -e '.[view]'): the target "
+                                   "highlighted, the ranked candidates as arrows per operation, with --verify every "
+                                   "trial replayable with its verdict. Click an object to make it the target; teach "
+                                   "from the page (point, operation, vector, simulate, save). Listens on "
+                                   "127.0.0.1 only, unless --host says otherwise.")
+    _scene_options(p)
+    p.add_argument("--target", metavar="NAME", help="target object (default: the task file's; else click one)")
+    p.add_argument("--kb", metavar="FILE", help="knowledge base to solve with and save taught examples into "
+                                                "(default: the shipped one)")
+    p.add_argument("--verify", action="store_true", help="simulate the candidates (with fallback) and record the trials")
+    _ops_option(p, "verify")
+    p.add_argument("--port", type=int, default=8080, metavar="N", help="port to serve on (default 8080)")
+    p.add_argument("--host", default="127.0.0.1", metavar="H",
+                   help="interface to listen on (default 127.0.0.1: this machine only)")
+    p.add_argument("--save", metavar="FILE.viser",
+                   help="write a recording (the scene and every trial played) that viser's web client opens "
+                        "without a running server, then exit")
+    _action_options(p.add_argument_group("physics (as for solve --verify)"))
+    p.set_defaults(func=cmd_view)
 
     p = sub.add_parser("kb", help="list, show, remove, import and export knowledge",
                        description="Manage a knowledge base (one SQLite file). Without --kb: the shipped default.")

@@ -187,13 +187,14 @@ def taught_solution(problem: Problem, example: Example) -> Solution:
                     example.contact_method, (candidate,))
 
 
-def check_taught(problem: Problem, example: Example, actions=None, check=None) -> VerifiedSolution:
-    """Simulate each operation of a taught example on its own scene, with the problem's goal."""
+def check_taught(problem: Problem, example: Example, actions=None, check=None, record=None) -> VerifiedSolution:
+    """Simulate each operation of a taught example on its own scene, with the problem's goal
+    (``record`` as in :func:`verify`)."""
     ops = [op for op in OPERATIONS if example.operations.get(op) is not None]
     solution = taught_solution(problem, example)
     if not ops:
         return VerifiedSolution(solution, (), (), {})
-    return verify(problem, solution, ops=ops, verify_all=True, actions=actions, check=check)
+    return verify(problem, solution, ops=ops, verify_all=True, actions=actions, check=check, record=record)
 
 
 def caption(trial: Trial, scene) -> "TrialCaption":

@@ -1,6 +1,6 @@
 """The layers you can draw: which package may import which, no cycles, pybullet only to simulate.
 
-    analogy (pure core)  <-  knowledge (storage), sim (physics)  <-  pipeline  <-  evaluation  <-  run.py
+    analogy (pure core)  <-  knowledge (storage), sim (physics)  <-  pipeline  <-  evaluation, viewer  <-  run.py
 
 The import graph is read from the source (every ``import`` and ``from``,
 function-local ones included), so a sideways or upward import, or two modules
@@ -18,7 +18,7 @@ import pytest
 
 from tests.conftest import ROOT
 
-PACKAGES = ("analogy", "knowledge", "sim", "pipeline", "evaluation")
+PACKAGES = ("analogy", "knowledge", "sim", "pipeline", "evaluation", "viewer")
 
 #: package -> the packages of ours it may import.
 ALLOWED = {
@@ -27,6 +27,7 @@ ALLOWED = {
     "sim": {"analogy"},
     "pipeline": {"analogy", "knowledge", "sim"},
     "evaluation": {"analogy", "knowledge", "sim", "pipeline"},
+    "viewer": {"analogy", "sim", "pipeline"},
 }
 
 
@@ -101,6 +102,7 @@ def test_no_import_cycles_between_modules():
         "sim, sim.params, sim.errors",
         "pipeline",
         "evaluation, evaluation.records, evaluation.formats",
+        "viewer, viewer.state",
         "run",
     ],
 )
