@@ -9,8 +9,10 @@ the result. Exit codes: 0 ok, 1 a failed check, 2 bad usage or input,
 from __future__ import annotations
 
 import argparse
+import difflib
 import json
 import logging
+import re
 import sys
 import time
 from pathlib import Path
@@ -32,6 +34,57 @@ examples:
 """
 
 
+# ---------------------------------------------------------------- usage errors
+
+
+class _BadUsage(Exception):
+    """A command line argparse refused; main prints it as one ``error:`` line and exits 2."""
+
+
+_CHOICE = re.compile(r"argument (?P<name>[^:]+): invalid choice: '(?P<value>[^']*)' \(choose from (?P<choices>.*)\)")
+_UNRECOGNIZED = re.compile(r"unrecognized arguments: (?P<args>.*)")
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse with one-line errors: ``error: unknown family 'shelf'; did you mean books-shelf?``."""
+
+    def error(self, message: str):
+        raise _BadUsage(_usage_line(self, message))
+
+
+def _usage_line(parser: argparse.ArgumentParser, message: str) -> str:
+    match = _CHOICE.fullmatch(message)
+    if match:
+        name = match["name"].split("/")[-1].lstrip("-")
+        name = "command" if name.isupper() else name.replace("_", " ")
+        choices = [c.strip().strip("'") for c in match["choices"].split(",")]
+        return f"unknown {name} {match['value']!r}; {_suggest(match['value'], choices)}"
+    match = _UNRECOGNIZED.fullmatch(message)
+    if match:
+        options = [o for a in _all_actions(parser) for o in a.option_strings]
+        words = match["args"].split()
+        hints = [f"did you mean {close[0]}?" for w in words if w.startswith("-")
+                 for close in [difflib.get_close_matches(w.split("=")[0], options, n=1)] if close]
+        return f"unknown argument(s) {' '.join(words)}" + (f"; {' '.join(hints)}" if hints else "") + \
+            f" (see {parser.prog} --help)"
+    return f"{parser.prog}: {message} (see {parser.prog} --help)"
+
+
+def _suggest(value: str, choices: list[str]) -> str:
+    """'did you mean X?' for the first choice that contains the value, else the closest one; else the choices."""
+    close = [c for c in choices if value and value in c][:1] or difflib.get_close_matches(value, choices, n=1, cutoff=0.5)
+    return f"did you mean {close[0]}?" if close else f"choose from {', '.join(choices)}"
+
+
+def _all_actions(parser: argparse.ArgumentParser):
+    """The actions of a parser and of all its subparsers."""
+    for action in parser._actions:
+        yield action
+        if isinstance(action, argparse._SubParsersAction):
+            for sub in action.choices.values():
+                yield from _all_actions(sub)
+
+
 # ---------------------------------------------------------------- helpers
 
 
@@ -44,7 +97,7 @@ def _problem(args):
     """The scene and task of a SCENE argument (an OBJ/... file or its task TOML), from the pipeline."""
     from pipeline import load_problem
 
-    return load_problem(args.scene, task=args.task, unit=args.unit, up=args.up)
+    return load_problem(args.scene, task=args.task, unit=args.unit, up=args.up, lenient=args.lenient)
 
 
 def _ask_terminal(prompt: str) -> str:
@@ -73,7 +126,7 @@ def _with_target(args, problem, contacts):
 
 
 class Progress:
-    """A one-line progress bar on stderr (redrawn on a terminal, sparse lines otherwise)."""
+    """A one-line progress bar on stderr (redrawn on a terminal; otherwise one line per item)."""
 
     def __init__(self, label: str, quiet: bool = False):
         self.label, self.quiet = label, quiet
@@ -89,7 +142,7 @@ class Progress:
             sys.stderr.write(f"\r{self.label} [{bar:<30}] {done}/{total}")
             if done == total:
                 sys.stderr.write("\n")
-        elif percent // 10 != self.last // 10 or done == total:
+        else:  # a line per item, so a log counts every one
             sys.stderr.write(f"{self.label}: {done}/{total}\n")
         self.last = percent
         sys.stderr.flush()
@@ -176,15 +229,28 @@ def _print_solution(solution) -> None:
 def _print_trials(verified) -> None:
     from analogy.formatting import vector_text
 
+    from analogy.formatting import lengths_in_unit
+
+    unit = verified.solution.scene.unit
     print()
     print(f"physics trials ({len(verified.trials)}):")
-    for t in verified.trials:
+    sources = [t.candidate.example.scene for t in verified.trials]
+    width = max([len(s) for s in sources] + [6])
+    rotations = max([len(t.candidate.rotation) for t in verified.trials] + [8])
+    ranks = max([len(str(t.candidate.rank)) for t in verified.trials] + [1])
+    if verified.trials:
+        print(f"  {'':4} {'rank':<{ranks + 5}} {'op':<8} {'source':<{width}} {'rotation':<{rotations}} reason ({unit})")
+    for t, source in zip(verified.trials, sources):
         mark = "ok  " if t.result.success else "FAIL"
-        print(f"  {mark} rank {t.candidate.rank:<2} {t.op:<8} {t.candidate.example.scene} {t.candidate.rotation:<6} {t.result.reason}")
+        print(f"  {mark} rank {t.candidate.rank:<{ranks}} {t.op:<8} {source:<{width}} {t.candidate.rotation:<{rotations}} "
+              f"{lengths_in_unit(t.result.reason, unit)}")
     print("result:")
     for op in verified.ops:
         trial = verified.first_success[op]
-        if trial is None:
+        suggested = any(c.suggestions.get(op) is not None for c in verified.solution.candidates)
+        if trial is None and not suggested:
+            print(f"  {op:<8} no suggestion for this operation")
+        elif trial is None:
             print(f"  {op:<8} no candidate succeeded")
         else:
             s = trial.candidate.suggestions[op]
@@ -228,7 +294,8 @@ def cmd_teach(args) -> int:
             problem.scene, contacts, ask, _say, target=args.target or problem.target, strict=strict, check=check
         )
     except EOFError:
-        print("error: the answers ended before the dialogue did; nothing saved", file=sys.stderr)
+        where = f"{args.answers}: " if args.answers else ""
+        print(f"error: {where}the answers ended before the dialogue did; nothing saved", file=sys.stderr)
         return EXIT_USAGE
     if example is None:
         print("not saved")
@@ -238,41 +305,50 @@ def cmd_teach(args) -> int:
 
 
 def _physics_check(args, problem):
-    """For teach --verify: a check(example) that simulates each taught operation on its own scene."""
+    """For teach --verify: a check(example) -> op -> None or the failure reason (scene units),
+    simulating each taught operation on its own scene."""
+    from analogy.formatting import lengths_in_unit
     from analogy.task import require_goal
     from pipeline import check_taught
 
     require_goal(problem.with_target(args.target).task if args.target else problem.task)
     actions, check_overrides = _action_overrides(args)
+    unit = problem.scene.unit
 
-    def check(example) -> list[str]:
+    def check(example) -> dict:
         verified = check_taught(problem.with_target(example.target), example, actions=actions, check=check_overrides)
-        warnings = []
+        failures = {}
         for trial in verified.trials:
             result = trial.result
-            _say(f"physics: {trial.op} {'succeeds' if result.success else 'fails'}: {result.reason}")
-            if not result.success:
-                warnings.append(f"the taught {trial.op} fails in simulation ({result.reason}); save anyway?")
-        return warnings
+            reason = lengths_in_unit(result.reason, unit)
+            _say(f"physics: {trial.op} {'succeeds' if result.success else 'fails'}: {reason}")
+            failures[trial.op] = None if result.success else reason
+        return failures
 
     return check
 
 
 def _replay(path):
-    """An ``ask`` that returns the next non-comment line of an answers file, echoing it."""
+    """An ``ask`` that returns the next non-comment line of an answers file, echoing it;
+    ``ask.where()`` is (path, line number) of the answer given last."""
     try:
         lines = Path(path).read_text(encoding="utf-8").splitlines()
     except OSError as exc:
         raise UsageError(f"cannot read answers file {path}: {exc.strerror}") from None
-    answers = iter([line for line in lines if not line.lstrip().startswith("#")])
+    except UnicodeDecodeError:
+        raise UsageError(f"cannot read answers file {path}: not UTF-8 text") from None
+    answers = iter([(n, line) for n, line in enumerate(lines, start=1) if not line.lstrip().startswith("#")])
+    last = [None]
 
     def ask(prompt: str) -> str:
-        answer = next(answers, None)
-        if answer is None:
+        item = next(answers, None)
+        if item is None:
             raise EOFError
+        last[0], answer = item
         print(f"{prompt}{answer}")
         return answer
 
+    ask.where = lambda: (str(path), last[0])
     return ask
 
 
@@ -466,6 +542,8 @@ def _scene_options(p, contact=True):
     p.add_argument("--task", metavar="FILE", help="task file (default: the .toml beside the scene)")
     p.add_argument("--unit", choices=("mm", "cm", "m"), help="scene unit (default: from the task file, else mm)")
     p.add_argument("--up", choices=("y", "z"), help="up axis (default: from the task file, else y)")
+    p.add_argument("--lenient", action="store_true",
+                   help="an unknown key in the task file's [scene] / [task] is a warning, not an error")
     if contact:
         p.add_argument("--contact", choices=("exact", "legacy"), default=DEFAULTS.contact,
                        help=f"contact analysis: exact (real meshes) or legacy (the original's centroid rule); "
@@ -521,7 +599,7 @@ def _rotation_glossary() -> str:
 def build_parser() -> argparse.ArgumentParser:
     from analogy.constants import DEFAULTS
 
-    parser = argparse.ArgumentParser(
+    parser = Parser(
         prog="analogy",
         description="Physics-validated suggestions for robot object manipulation, found by analogy with taught scenes.",
         epilog=EPILOG,
@@ -679,7 +757,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except _BadUsage as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
     logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING, format="%(levelname)s: %(message)s")
     try:
         return args.func(args)

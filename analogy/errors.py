@@ -40,6 +40,10 @@ class TaskFileError(FileError):
     """A task file (TOML beside a scene) does not parse or does not fit the scene."""
 
 
+class AnswersFileError(FileError):
+    """A teach answers file (``teach --answers``) holds an answer the dialogue refuses."""
+
+
 class UnknownObjectError(AnalogyError):
     """A name was asked for that the scene does not hold; lists the valid names."""
 

@@ -19,6 +19,7 @@ for the modules that read them.
 
 from __future__ import annotations
 
+import difflib
 import logging
 import re
 import tomllib
@@ -71,6 +72,12 @@ def _line_of(exc: tomllib.TOMLDecodeError, text: str) -> int | None:
     return None
 
 
+def _key_line(text: str, key: str) -> int | None:
+    """The first line that assigns ``key`` (``key =``), for error messages."""
+    pattern = re.compile(rf"^\s*{re.escape(key)}\s*=")
+    return next((i for i, line in enumerate(text.splitlines(), start=1) if pattern.match(line)), None)
+
+
 def _names(path, table: dict, key: str, where: str, what: str = "object names") -> tuple[str, ...]:
     value = table.get(key, [])
     if isinstance(value, str):
@@ -87,8 +94,10 @@ def _choice(path, table: dict, key: str, where: str, choices, default: str) -> s
     return value
 
 
-def load_task(path) -> Task:
-    """Parse a task file. Raises TaskFileError (file and line) when it does not parse or fit the schema."""
+def load_task(path, lenient: bool = False) -> Task:
+    """Parse a task file. Raises TaskFileError (file and line) when it does not parse or fit the schema;
+    a key [scene] or [task] does not know is an error naming the closest known key (``lenient``: a
+    warning, and the key is ignored)."""
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")
@@ -108,7 +117,12 @@ def load_task(path) -> Task:
         raise TaskFileError(path, "[scene] and [task] must be tables")
     for table, values in (("scene", scene), ("task", task)):
         for key in sorted(set(values) - _KNOWN[table]):
-            log.warning("%s: [%s] %s is not a key of the task schema (a typo?); it is ignored", path, table, key)
+            close = difflib.get_close_matches(key, sorted(_KNOWN[table]), n=1, cutoff=0.5)
+            hint = f"did you mean {close[0]}?" if close else f"keys are {', '.join(sorted(_KNOWN[table]))}"
+            if not lenient:
+                raise TaskFileError(path, f"[{table}] {key} is not a key of the task schema; {hint}",
+                                    _key_line(text, key))
+            log.warning("%s: [%s] %s is not a key of the task schema (%s); it is ignored", path, table, key, hint)
     file_name = scene.get("file", path.with_suffix(".obj").name)
     if not isinstance(file_name, str) or not file_name:
         raise TaskFileError(path, f"[scene] file must be a file name, got {file_name!r}")

@@ -17,10 +17,10 @@ import numpy as np
 from .answers import is_none, parse_point, parse_vector
 from .constants import TOL
 from .contact import Contacts
-from .errors import AnalogyError, BadValueError
+from .errors import AnalogyError, AnswersFileError, BadValueError
 from .examples import OPERATIONS, Example, Operation, example_of
 from .formatting import vector_text
-from .frames import FACES, unit_scale
+from .frames import FACE_INDEX, FACES, scene_normals, unit_scale
 from .scene import Scene
 
 LEVEL_WORDS = {0: "free", 1: "partial", 2: "full"}
@@ -56,15 +56,50 @@ def pick_object(answer: str, scene: Scene) -> str:
 
 
 def ask_until_valid(ask, say, prompt: str, parse, strict: bool):
-    """Ask until ``parse(answer)`` succeeds; with ``strict`` the first bad answer raises."""
+    """Ask until ``parse(answer)`` succeeds; with ``strict`` the first bad answer raises.
+
+    An ``ask`` that replays a file has ``where() -> (path, line)`` of the answer it gave last:
+    the error then names them (AnswersFileError)."""
     while True:
         answer = ask(prompt)
         try:
             return parse(answer)
         except AnalogyError as exc:
             if strict:
-                raise BadValueError(f"{prompt.strip()} {answer.strip()!r}: {exc}") from None
+                message = f"{prompt.strip()} {answer.strip()!r}: {exc}"
+                if hasattr(ask, "where"):
+                    path, line = ask.where()
+                    raise AnswersFileError(path, message, line) from None
+                raise BadValueError(message) from None
             say(f"  {exc}")
+
+
+def face_of(point, box, up: str) -> str:
+    """The face of ``box`` (scene frame) whose plane lies nearest ``point``."""
+    normals = scene_normals(up)
+    best, face = None, FACES[0]
+    for name in FACES:
+        n = normals[FACE_INDEX[name]]
+        axis = int(np.flatnonzero(n)[0])
+        plane = box.upper[axis] if n[axis] > 0 else box.lower[axis]
+        distance = abs(float(point[axis]) - float(plane))
+        if best is None or distance < best:
+            best, face = distance, name
+    return face
+
+
+def vector_words(vector, up: str) -> str:
+    """``(0, 0, 1) = +z, the front face's outward direction`` style description of a direction."""
+    v = np.asarray(vector, dtype=np.float64)
+    text = vector_text(v, ".3g")
+    nonzero = np.flatnonzero(v)
+    if len(nonzero) == 1:
+        axis = "xyz"[int(nonzero[0])]
+        sign = "+" if v[nonzero[0]] > 0 else "-"
+        unit = np.sign(v)
+        faces = [f for f in FACES if np.array_equal(scene_normals(up)[FACE_INDEX[f]], unit)]
+        return f"{text} = {sign}{axis}" + (f", out of the {faces[0]} face" if faces else "")
+    return text
 
 
 def check_point_near(point, scene: Scene, target: str) -> np.ndarray:
@@ -74,7 +109,7 @@ def check_point_near(point, scene: Scene, target: str) -> np.ndarray:
     distance = float(box.distance_to_surface(point)[0])
     if distance > tolerance:
         raise BadValueError(
-            f"that point is {distance:.1f} {scene.unit} from {target}'s surface (at most {tolerance:.1f}); "
+            f"that point is {distance:.1f} {scene.unit} from {target}'s surface (at most {tolerance:.1f} {scene.unit}); "
             "give a point on the target, e.g. 'top' or 'front 0.5 0.8'"
         )
     return point
@@ -87,12 +122,15 @@ def teach_dialogue(
     say: Callable[[str], None],
     target: str | None = None,
     strict: bool = False,
-    check: Callable[[Example], list[str]] | None = None,
+    check: Callable[[Example], dict] | None = None,
 ) -> Example | None:
     """Run the dialogue; returns the Example to save, or None if declined.
 
-    ``check(example)``, if given, runs before the save question and returns
-    warnings to show (``teach --verify`` simulates the example on its scene).
+    Each point and vector is echoed as understood (scene units, the face it lies on) right
+    after the answer. ``check(example)``, if given, simulates the example (``teach --verify``)
+    and returns op -> None when the operation succeeds or the reason it fails; for each failing
+    operation the person chooses to redo it (asked again, then checked again), keep it anyway
+    or drop it (none), before the summary and the save question.
     """
     say(object_table(scene, contacts))
     if target is None:
@@ -102,8 +140,8 @@ def teach_dialogue(
     index = scene.index(target)
     box = scene.objects[index].box
     say(f"Target {target}: blocked {blocked_summary(contacts.levels[index])}")
-    operations = {}
-    for op in OPERATIONS:
+
+    def operation(op: str) -> Operation | None:
         point = ask_until_valid(
             ask,
             say,
@@ -112,18 +150,50 @@ def teach_dialogue(
             strict,
         )
         if point is None:
-            operations[op] = None
-            continue
+            say(f"  -> no {op}")
+            return None
+        say(f"  -> point {vector_text(point, '.2f')} {scene.unit}, on the {face_of(point, box, scene.up)} face of {target}")
         vector = ask_until_valid(ask, say, f"{op} vector (x, y, z | axis like -z | face name): ", lambda a: parse_vector(a, scene.up), strict)
-        operations[op] = Operation(point=point, vector=vector)
-    example = example_of(
-        scene, target, contacts.levels[index], contacts.fractions[index], contacts.method, operations, origin="taught"
-    )
+        say(f"  -> vector {vector_words(vector, scene.up)}")
+        return Operation(point=point, vector=vector)
+
+    def build(ops: dict) -> Example:
+        return example_of(
+            scene, target, contacts.levels[index], contacts.fractions[index], contacts.method, dict(ops), origin="taught"
+        )
+
+    operations = {op: operation(op) for op in OPERATIONS}
+    example = build(operations)
+    redone = check is not None
+    while redone:
+        redone = False
+        for op, reason in check(example).items():
+            if reason is None or operations.get(op) is None:
+                continue
+            choice = ask_until_valid(
+                ask, say, f"{op} fails in simulation ({reason}): redo it, keep it anyway, or drop it? [r/k/d]: ",
+                _redo_keep_drop, strict,
+            )
+            if choice == "redo":
+                operations[op] = operation(op)
+                redone = redone or operations[op] is not None
+            elif choice == "drop":
+                operations[op] = None
+                say(f"  -> {op} dropped")
+            else:
+                say(f"  -> {op} kept, although it fails in simulation")
+        example = build(operations)
     say(example_summary(example))
-    for warning in check(example) if check is not None else ():
-        say(f"warning: {warning}")
     save = ask_until_valid(ask, say, "Save this example? [y/n]: ", _yes_no, strict)
     return example if save else None
+
+
+def _redo_keep_drop(answer: str) -> str:
+    word = answer.strip().lower()
+    for choice in ("redo", "keep", "drop"):
+        if word in (choice, choice[0]):
+            return choice
+    raise BadValueError("answer r (redo it), k (keep it anyway) or d (drop it)")
 
 
 def _yes_no(answer: str) -> bool:

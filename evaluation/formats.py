@@ -29,9 +29,12 @@ CSV_COLUMNS: tuple[str, ...] = (
 )  # fmt: skip
 #: Columns of the Markdown scene table.
 MD_COLUMNS: tuple[str, ...] = (
-    "scene", "family", "op", "top1_success", "success_with_fallback", "rank", "trials", "seconds",
+    "scene", "family", "op", "top1_success", "success_with_fallback", "rank", "success_source", "trials", "seconds",
     "top1_source", "top1_rotation", "top1_score", "error",
 )  # fmt: skip
+#: Digits the Markdown report keeps (it is for reading; JSON and CSV keep every digit): seconds to the
+#: millisecond, scores to 1e-3.
+MD_DIGITS = {"seconds": 3, "top1_score": 3}
 
 
 def _flat_row(s: SceneResult, op: str) -> dict:
@@ -77,7 +80,7 @@ def to_markdown(evaluation: Evaluation, timings: bool = True) -> str:
     for s in evaluation.scenes:
         for op in evaluation.ops:
             row = _flat_row(s, op)
-            lines.append(_md_row([_md_value(row[c]) for c in columns]))
+            lines.append(_md_row([_md_value(row[c], MD_DIGITS.get(c)) for c in columns]))
     lines.append("")
     if evaluation.verify:
         lines += ["## Success rates (95 % Wilson score intervals)", ""]
@@ -99,13 +102,13 @@ def _csv_value(value) -> str:
     return str(value)
 
 
-def _md_value(value) -> str:
+def _md_value(value, digits: int | None = None) -> str:
     if value is None:
         return "-"
     if isinstance(value, bool):
         return "yes" if value else "no"
     if isinstance(value, float):
-        return repr(value)
+        return f"{value:.{digits if digits is not None else 3}f}"
     return str(value).replace("|", "\\|").replace("\n", " ")
 
 

@@ -65,7 +65,8 @@ class Problem:
         }
 
 
-def load_problem(scene, task=None, unit: str | None = None, up: str | None = None, target: str | None = None) -> Problem:
+def load_problem(scene, task=None, unit: str | None = None, up: str | None = None, target: str | None = None,
+                 lenient: bool = False) -> Problem:
     """Load a scene and its task.
 
     scene  : a scene file, or a task file (``.toml``) whose ``[scene] file`` names the scene
@@ -74,13 +75,14 @@ def load_problem(scene, task=None, unit: str | None = None, up: str | None = Non
     unit   : ``mm`` | ``cm`` | ``m``, overriding the task file's (default mm)
     up     : ``y`` | ``z``, overriding the task file's (default y)
     target : an object name overriding the task's target
+    lenient: an unknown key in the task file's [scene] / [task] is a warning, not an error
 
     Raises SceneFileError / TaskFileError naming the file (and line), and
     UnknownObjectError when the task or ``target`` names an object the scene lacks.
     """
     scene_arg = Path(scene)
     if task is None and scene_arg.suffix.lower() == ".toml":
-        loaded = load_task(scene_arg)
+        loaded = load_task(scene_arg, lenient)
         scene_path = loaded.scene_file
     else:
         scene_path = scene_arg
@@ -88,9 +90,9 @@ def load_problem(scene, task=None, unit: str | None = None, up: str | None = Non
         if isinstance(task, Task):
             loaded = task
         elif task is not None:
-            loaded = load_task(task)
+            loaded = load_task(task, lenient)
         elif beside.is_file():
-            loaded = load_task(beside)
+            loaded = load_task(beside, lenient)
         else:
             loaded = default_task(scene_path)
     scene_ = load_scene(scene_path, unit=unit or loaded.unit, up=up or loaded.up)

@@ -195,10 +195,22 @@ def test_generate_writes_deterministic_scenes_that_solve(capsys, tmp_path, kb):
 
 
 def test_generate_rejects_an_unknown_family(capsys, tmp_path):
-    with pytest.raises(SystemExit) as exit_info:
-        run.main(["generate", "nope", str(tmp_path)])
-    assert exit_info.value.code == 2
-    assert "invalid choice" in capsys.readouterr().err
+    code, _, err = cli(capsys, "generate", "nope", tmp_path)
+    assert code == 2 and err.startswith("error: unknown family 'nope'; choose from books-shelf,")
+
+
+@pytest.mark.parametrize("argv, line", [
+    (["generate", "shelf", "out"], "error: unknown family 'shelf'; did you mean books-shelf?"),
+    (["slove", "x.obj"], "error: unknown command 'slove'; did you mean solve?"),
+    (["solve", "x.obj", "--contact", "exakt"], "error: unknown contact 'exakt'; did you mean exact?"),
+    (["solve", "x.obj", "--verfy"], "error: unknown argument(s) --verfy; did you mean --verify? (see analogy --help)"),
+    (["solve"], "error: analogy solve: the following arguments are required: scene (see analogy solve --help)"),
+    (["solve", "x.obj", "--top-scenes", "many"], "error: analogy solve: argument --top-scenes: invalid int value: "
+                                                 "'many' (see analogy solve --help)"),
+])
+def test_usage_errors_are_one_line_with_a_did_you_mean(capsys, argv, line):
+    code, out, err = cli(capsys, *argv)
+    assert code == 2 and out == "" and err == line + "\n"
 
 
 @pytest.mark.parametrize("argv", [["kb", "remove", "--scene", "bread"], ["kb", "import", "x.toml"], ["kb", "import-legacy", "x.db"]])

@@ -70,7 +70,7 @@ def test_exit_1_when_no_operation_succeeds(capsys, tmp_path):
     # books-shelf has no spatula and no push: nothing to try, so nothing succeeds.
     code, out, _ = cli(capsys, "solve", SCENES / "bread.obj", "--kb", db, "--verify", "--ops", "spatula,push")
     assert code == 1
-    assert "no candidate succeeded" in out
+    assert "no suggestion for this operation" in out and "no candidate succeeded" not in out
 
 
 def test_render_writes_a_picture_per_trial_and_a_contact_sheet(capsys, kb, tmp_path):
@@ -136,12 +136,39 @@ def test_unknown_op_is_exit_2(capsys, kb):
     assert code == 2 and "poke" in err
 
 
-def test_teach_verify_warns_when_the_taught_action_fails(capsys, tmp_path):
+def test_teach_verify_asks_per_failing_operation_keep_redo_or_drop(capsys, tmp_path):
     answers = tmp_path / "a.answers"
-    answers.write_text("none\nfront\n0, -1, 0\nnone\ny\n")  # pulls the slice down into the bin's floor
+    answers.write_text("none\nfront\n0, -1, 0\nnone\nk\ny\n")  # pulls the slice down into the bin's floor; keep it
     code, out, _ = cli(capsys, "teach", SCENES / "bread.toml", "--answers", answers, "--kb", tmp_path / "t.db", "--verify")
     assert code == 0
-    assert "warning: the taught pull fails in simulation" in out
+    assert "pull fails in simulation (" in out and "redo it, keep it anyway, or drop it? [r/k/d]: k" in out
+    assert "-> point (" in out and "mm, on the front face of Object.3" in out  # echoed right after the answer
+    assert "-> vector (0, -1, 0) = -y, out of the bottom face" in out
+    assert "pull kept" in out and "saved as example" in out
+
+
+def test_teach_verify_redo_asks_that_operation_again_and_checks_again(capsys, tmp_path):
+    from pipeline import open_knowledge
+
+    answers = tmp_path / "a.answers"
+    answers.write_text("none\nfront\n0, -1, 0\nnone\nr\ntop 0.5 0.928\n0, -1, 2\ny\n")
+    db = tmp_path / "t.db"
+    code, out, _ = cli(capsys, "teach", SCENES / "bread.toml", "--answers", answers, "--kb", db, "--verify")
+    assert code == 0, out
+    assert out.count("physics: pull") == 2 and "physics: pull succeeds" in out
+    with open_knowledge(db) as kb:
+        (example,) = kb.examples()
+    assert list(example.operations["pull"].vector) == [0, -1, 2]
+
+
+def test_a_bad_answer_names_the_answers_file_and_line(capsys, tmp_path):
+    answers = tmp_path / "a.answers"
+    answers.write_text("# push\nnone\n# pull\nfront\nsideways\n")
+    code, _, err = cli(capsys, "teach", SCENES / "bread.toml", "--answers", answers, "--kb", tmp_path / "t.db")
+    assert code == 2 and err.startswith(f"error: {answers}:5: pull vector") and "'sideways'" in err
+    answers.write_text("none\n")
+    code, _, err = cli(capsys, "teach", SCENES / "bread.toml", "--answers", answers, "--kb", tmp_path / "t.db")
+    assert code == 2 and err.startswith(f"error: {answers}: the answers ended")
 
 
 def test_teach_verify_needs_a_goal(capsys, tmp_path):

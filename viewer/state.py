@@ -23,8 +23,7 @@ from analogy.answers import parse_vector
 from analogy.errors import AnalogyError, BadValueError
 from analogy.examples import OPERATIONS, Example, Operation, example_of
 from analogy.formatting import lengths_in_unit, vector_text
-from analogy.frames import FACE_INDEX, FACES, scene_normals
-from analogy.teach import check_point_near
+from analogy.teach import check_point_near, face_of
 
 import pipeline
 
@@ -143,18 +142,8 @@ class Session:
 
     # ------------------------------------------------------------------ teaching
     def face_of(self, point) -> str:
-        """The face of the target's box nearest ``point`` (scene units)."""
-        box = self.scene.object(self.target).box
-        normals = scene_normals(self.scene.up)
-        best, face = None, FACES[0]
-        for name in FACES:
-            n = normals[FACE_INDEX[name]].astype(np.float64)
-            axis = int(np.flatnonzero(n)[0])
-            plane = box.upper[axis] if n[axis] > 0 else box.lower[axis]
-            d = abs(float(point[axis]) - plane)
-            if best is None or d < best:
-                best, face = d, name
-        return face
+        """The face of the target's box nearest ``point`` (scene units), as ``teach`` echoes it."""
+        return face_of(point, self.scene.object(self.target).box, self.scene.up)
 
     def teach(self, op: str, point, vector_text_: str) -> str:
         """Set ``op``'s taught point (scene units, e.g. a clicked surface point) and vector (an answer

@@ -231,10 +231,18 @@ def test_check_task_accepts_any_iterable_of_names(tmp_path):
     assert check_task(task, tuple(NAMES)) is task
 
 
-def test_unknown_schema_keys_are_kept_quiet_but_logged(tmp_path, caplog):
+def test_an_unknown_schema_key_is_an_error_with_a_did_you_mean(tmp_path):
+    path = tmp_path / "typo.toml"
+    path.write_text('[scene]\nunits = "cm"\n[task]\ntarget = "Object.3"\n')
+    with pytest.raises(TaskFileError, match=r"typo.toml:2: \[scene\] units is not a key of the task schema; "
+                                            r"did you mean unit\?"):
+        load_task(path)
+
+
+def test_lenient_keeps_an_unknown_key_a_warning(tmp_path, caplog):
     path = tmp_path / "typo.toml"
     path.write_text('[scene]\nunit = "mm"\n[task]\ntargte = "Object.3"\n')
     with caplog.at_level("WARNING"):
-        task = load_task(path)
+        task = load_task(path, lenient=True)
     assert task.target is None
-    assert "[task] targte is not a key" in caplog.text
+    assert "[task] targte is not a key" in caplog.text and "did you mean target?" in caplog.text

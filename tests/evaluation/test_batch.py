@@ -291,9 +291,12 @@ def test_json_csv_and_markdown_agree(verified):
         for key in ("rank", "trials"):
             got = [csv_value(row[key]), md_value(md[key])]
             assert [None if v is None else int(v) for v in got] == [want[key]] * 2
-        assert float(row["top1_score"]) == float(md["top1_score"]) == want["top1_score"]
+        assert float(row["top1_score"]) == want["top1_score"]
+        assert float(md["top1_score"]) == pytest.approx(want["top1_score"], abs=5e-4)  # Markdown is rounded
+        assert len(md["top1_score"].partition(".")[2]) <= 3 and len(md["seconds"].partition(".")[2]) <= 3
         assert float(row["seconds"]) == pytest.approx(want["seconds"], abs=1e-6)
         assert row["top1_source"] == md["top1_source"] == want["top1_source"]
+        assert md_value(md["success_source"]) == want["success_source"]  # the source that succeeded
     assert [r["op"] for r in rates] == [*data["ops"], "overall"]
     for r in rates:
         for kind, k_col, ci_col in (("top1", "top-1 k", "top-1 95% CI"), ("with_fallback", "fallback k", "fallback 95% CI")):
