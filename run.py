@@ -9,9 +9,12 @@ the result. Exit codes: 0 ok, 1 a failed check, 2 bad usage or input,
 from __future__ import annotations
 
 import argparse
+import difflib
 import json
 import logging
+import re
 import sys
+import time
 from pathlib import Path
 
 from analogy.errors import AnalogyError, UsageError
@@ -31,6 +34,57 @@ examples:
 """
 
 
+# ---------------------------------------------------------------- usage errors
+
+
+class _BadUsage(Exception):
+    """A command line argparse refused; main prints it as one ``error:`` line and exits 2."""
+
+
+_CHOICE = re.compile(r"argument (?P<name>[^:]+): invalid choice: '(?P<value>[^']*)' \(choose from (?P<choices>.*)\)")
+_UNRECOGNIZED = re.compile(r"unrecognized arguments: (?P<args>.*)")
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse with one-line errors: ``error: unknown family 'shelf'; did you mean books-shelf?``."""
+
+    def error(self, message: str):
+        raise _BadUsage(_usage_line(self, message))
+
+
+def _usage_line(parser: argparse.ArgumentParser, message: str) -> str:
+    match = _CHOICE.fullmatch(message)
+    if match:
+        name = match["name"].split("/")[-1].lstrip("-")
+        name = "command" if name.isupper() else name.replace("_", " ")
+        choices = [c.strip().strip("'") for c in match["choices"].split(",")]
+        return f"unknown {name} {match['value']!r}; {_suggest(match['value'], choices)}"
+    match = _UNRECOGNIZED.fullmatch(message)
+    if match:
+        options = [o for a in _all_actions(parser) for o in a.option_strings]
+        words = match["args"].split()
+        hints = [f"did you mean {close[0]}?" for w in words if w.startswith("-")
+                 for close in [difflib.get_close_matches(w.split("=")[0], options, n=1)] if close]
+        return f"unknown argument(s) {' '.join(words)}" + (f"; {' '.join(hints)}" if hints else "") + \
+            f" (see {parser.prog} --help)"
+    return f"{parser.prog}: {message} (see {parser.prog} --help)"
+
+
+def _suggest(value: str, choices: list[str]) -> str:
+    """'did you mean X?' for the first choice that contains the value, else the closest one; else the choices."""
+    close = [c for c in choices if value and value in c][:1] or difflib.get_close_matches(value, choices, n=1, cutoff=0.5)
+    return f"did you mean {close[0]}?" if close else f"choose from {', '.join(choices)}"
+
+
+def _all_actions(parser: argparse.ArgumentParser):
+    """The actions of a parser and of all its subparsers."""
+    for action in parser._actions:
+        yield action
+        if isinstance(action, argparse._SubParsersAction):
+            for sub in action.choices.values():
+                yield from _all_actions(sub)
+
+
 # ---------------------------------------------------------------- helpers
 
 
@@ -43,7 +97,7 @@ def _problem(args):
     """The scene and task of a SCENE argument (an OBJ/... file or its task TOML), from the pipeline."""
     from pipeline import load_problem
 
-    return load_problem(args.scene, task=args.task, unit=args.unit, up=args.up)
+    return load_problem(args.scene, task=args.task, unit=args.unit, up=args.up, lenient=args.lenient)
 
 
 def _ask_terminal(prompt: str) -> str:
@@ -72,7 +126,7 @@ def _with_target(args, problem, contacts):
 
 
 class Progress:
-    """A one-line progress bar on stderr (redrawn on a terminal, sparse lines otherwise)."""
+    """A one-line progress bar on stderr (redrawn on a terminal; otherwise one line per item)."""
 
     def __init__(self, label: str, quiet: bool = False):
         self.label, self.quiet = label, quiet
@@ -88,7 +142,7 @@ class Progress:
             sys.stderr.write(f"\r{self.label} [{bar:<30}] {done}/{total}")
             if done == total:
                 sys.stderr.write("\n")
-        elif percent // 10 != self.last // 10 or done == total:
+        else:  # a line per item, so a log counts every one
             sys.stderr.write(f"{self.label}: {done}/{total}\n")
         self.last = percent
         sys.stderr.flush()
@@ -174,19 +228,29 @@ def _print_solution(solution) -> None:
 
 
 def _print_trials(verified) -> None:
-    from analogy.formatting import vector_text
+    from analogy.formatting import lengths_in_unit, vector_text
 
+    unit = verified.solution.scene.unit
     print()
     print(f"physics trials ({len(verified.trials)}):")
-    for t in verified.trials:
+    sources = [t.candidate.example.scene for t in verified.trials]
+    width = max([len(s) for s in sources] + [6])
+    rotations = max([len(t.candidate.rotation) for t in verified.trials] + [8])
+    ranks = max([len(str(t.candidate.rank)) for t in verified.trials] + [1])
+    if verified.trials:
+        print(f"  {'':4} {'rank':<{ranks + 5}} {'op':<8} {'source':<{width}} {'rotation':<{rotations}} reason ({unit})")
+    for t, source in zip(verified.trials, sources):
         mark = "ok  " if t.result.success else "FAIL"
         how = f"  ({t.adaptation.describe()})" if t.adapted else ""
-        print(f"  {mark} rank {t.candidate.rank:<2} {t.op:<8} {t.candidate.example.scene} {t.candidate.rotation:<6} "
-              f"{t.result.reason}{how}")
+        print(f"  {mark} rank {t.candidate.rank:<{ranks}} {t.op:<8} {source:<{width}} {t.candidate.rotation:<{rotations}} "
+              f"{lengths_in_unit(t.result.reason, unit)}{how}")
     print("result:")
     for op in verified.ops:
         trial = verified.first_success[op]
-        if trial is None:
+        suggested = any(c.suggestions.get(op) is not None for c in verified.solution.candidates)
+        if trial is None and not suggested:
+            print(f"  {op:<8} no suggestion for this operation")
+        elif trial is None:
             print(f"  {op:<8} no candidate succeeded")
         elif trial.adapted:
             print(f"  {op:<8} {trial.adaptation.describe()}: point {vector_text(trial.result.point, '8.2f')} "
@@ -201,6 +265,12 @@ def cmd_inspect(args) -> int:
     from analogy.teach import object_table
 
     problem = _problem(args)
+    if args.target:
+        problem = problem.with_target(args.target)
+    if args.render:
+        from pipeline.pictures import render_scene
+
+        print(f"wrote {render_scene(problem, args.render)}", file=sys.stderr)
     if args.json:
         _emit_json(problem.inspection(args.contact, args.tolerance))
         return EXIT_OK
@@ -227,7 +297,8 @@ def cmd_teach(args) -> int:
             problem.scene, contacts, ask, _say, target=args.target or problem.target, strict=strict, check=check
         )
     except EOFError:
-        print("error: the answers ended before the dialogue did; nothing saved", file=sys.stderr)
+        where = f"{args.answers}: " if args.answers else ""
+        print(f"error: {where}the answers ended before the dialogue did; nothing saved", file=sys.stderr)
         return EXIT_USAGE
     if example is None:
         print("not saved")
@@ -237,42 +308,83 @@ def cmd_teach(args) -> int:
 
 
 def _physics_check(args, problem):
-    """For teach --verify: a check(example) that simulates each taught operation on its own scene."""
+    """For teach --verify: a check(example) -> op -> None or the failure reason (scene units),
+    simulating each taught operation on its own scene."""
+    from analogy.formatting import lengths_in_unit
     from analogy.task import require_goal
     from pipeline import check_taught
 
     require_goal(problem.with_target(args.target).task if args.target else problem.task)
     actions, check_overrides = _action_overrides(args)
+    unit = problem.scene.unit
 
-    def check(example) -> list[str]:
+    def check(example) -> dict:
         verified = check_taught(problem.with_target(example.target), example, actions=actions, check=check_overrides)
-        warnings = []
+        failures = {}
         for trial in verified.trials:
             result = trial.result
-            _say(f"physics: {trial.op} {'succeeds' if result.success else 'fails'}: {result.reason}")
-            if not result.success:
-                warnings.append(f"the taught {trial.op} fails in simulation ({result.reason}); save anyway?")
-        return warnings
+            reason = lengths_in_unit(result.reason, unit)
+            _say(f"physics: {trial.op} {'succeeds' if result.success else 'fails'}: {reason}")
+            failures[trial.op] = None if result.success else reason
+        return failures
 
     return check
 
 
 def _replay(path):
-    """An ``ask`` that returns the next non-comment line of an answers file, echoing it."""
+    """An ``ask`` that returns the next non-comment line of an answers file, echoing it;
+    ``ask.where()`` is (path, line number) of the answer given last."""
     try:
         lines = Path(path).read_text(encoding="utf-8").splitlines()
     except OSError as exc:
         raise UsageError(f"cannot read answers file {path}: {exc.strerror}") from None
-    answers = iter([line for line in lines if not line.lstrip().startswith("#")])
+    except UnicodeDecodeError:
+        raise UsageError(f"cannot read answers file {path}: not UTF-8 text") from None
+    answers = iter([(n, line) for n, line in enumerate(lines, start=1) if not line.lstrip().startswith("#")])
+    last = [None]
 
     def ask(prompt: str) -> str:
-        answer = next(answers, None)
-        if answer is None:
+        item = next(answers, None)
+        if item is None:
             raise EOFError
+        last[0], answer = item
         print(f"{prompt}{answer}")
         return answer
 
+    ask.where = lambda: (str(path), last[0])
     return ask
+
+
+def cmd_view(args) -> int:
+    from pipeline import SolveOptions, check_ops
+
+    try:
+        from viewer import Session
+        from viewer.web import ViewerServer
+    except ImportError as exc:
+        raise UsageError(f"the viewer needs viser ({exc.name} is missing): pip install -e '.[view]'") from None
+    problem = _problem(args)
+    if args.target:
+        problem = problem.with_target(args.target)
+    actions, check = _action_overrides(args)
+    session = Session(problem, knowledge=args.kb, save_kb=args.kb, verify=args.verify, ops=check_ops(args.ops),
+                      options=SolveOptions(contact=args.contact, tolerance=args.tolerance), actions=actions, check=check)
+    try:
+        server = ViewerServer(session, host=args.host, port=args.port)
+    except OSError as exc:
+        raise UsageError(f"cannot serve on {args.host}:{args.port}: {exc.strerror or exc}") from None
+    try:
+        if args.save:
+            path = server.save_recording(args.save)
+            print(f"wrote {path}: a viser recording. To view it without analogy, serve viser's web client "
+                  f"(the folder viser/client/build of the viser package) and {path.name} from one folder with any "
+                  f"static web server and open /?playbackPath=/{path.name}")
+            return EXIT_OK
+        print(f"viewer at {server.url} (Ctrl-C stops it)", flush=True)
+        while True:
+            time.sleep(1.0)
+    finally:
+        server.close()
 
 
 def cmd_kb(args) -> int:
@@ -520,6 +632,8 @@ def _scene_options(p, contact=True):
     p.add_argument("--task", metavar="FILE", help="task file (default: the .toml beside the scene)")
     p.add_argument("--unit", choices=("mm", "cm", "m"), help="scene unit (default: from the task file, else mm)")
     p.add_argument("--up", choices=("y", "z"), help="up axis (default: from the task file, else y)")
+    p.add_argument("--lenient", action="store_true",
+                   help="an unknown key in the task file's [scene] / [task] is a warning, not an error")
     if contact:
         p.add_argument("--contact", choices=("exact", "legacy"), default=DEFAULTS.contact,
                        help=f"contact analysis: exact (real meshes) or legacy (the original's centroid rule); "
@@ -575,7 +689,7 @@ def _rotation_glossary() -> str:
 def build_parser() -> argparse.ArgumentParser:
     from analogy.constants import DEFAULTS
 
-    parser = argparse.ArgumentParser(
+    parser = Parser(
         prog="analogy",
         description="Physics-validated suggestions for robot object manipulation, found by analogy with taught scenes.",
         epilog=EPILOG,
@@ -614,6 +728,9 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Load a scene, analyse contacts and list every object.")
     _scene_options(p)
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    p.add_argument("--render", metavar="FILE.png",
+                   help="also draw the scene: objects named, the target's faces named, the up axis")
+    p.add_argument("--target", metavar="NAME", help="the object whose faces are named (default: the task file's)")
     p.set_defaults(func=cmd_inspect)
 
     p = sub.add_parser("teach", help="teach a target's push / pull / spatula by answering prompts",
@@ -629,6 +746,27 @@ def build_parser() -> argparse.ArgumentParser:
                    help="simulate what was taught on its own scene (the task file's goal) and warn before saving if it fails")
     _action_options(v)
     p.set_defaults(func=cmd_teach)
+
+    p = sub.add_parser("view", help="an interactive 3D view in the browser: candidates, trials, teaching",
+                       description="Serve a 3D view of the scene (viser; pip install -e '.[view]'): the target "
+                                   "highlighted, the ranked candidates as arrows per operation, with --verify every "
+                                   "trial replayable with its verdict. Click an object to make it the target; teach "
+                                   "from the page (point, operation, vector, simulate, save). Listens on "
+                                   "127.0.0.1 only, unless --host says otherwise.")
+    _scene_options(p)
+    p.add_argument("--target", metavar="NAME", help="target object (default: the task file's; else click one)")
+    p.add_argument("--kb", metavar="FILE", help="knowledge base to solve with and save taught examples into "
+                                                "(default: the shipped one)")
+    p.add_argument("--verify", action="store_true", help="simulate the candidates (with fallback) and record the trials")
+    _ops_option(p, "verify")
+    p.add_argument("--port", type=int, default=8080, metavar="N", help="port to serve on (default 8080)")
+    p.add_argument("--host", default="127.0.0.1", metavar="H",
+                   help="interface to listen on (default 127.0.0.1: this machine only)")
+    p.add_argument("--save", metavar="FILE.viser",
+                   help="write a recording (the scene and every trial played) that viser's web client opens "
+                        "without a running server, then exit")
+    _action_options(p.add_argument_group("physics (as for solve --verify)"))
+    p.set_defaults(func=cmd_view)
 
     p = sub.add_parser("kb", help="list, show, remove, import and export knowledge",
                        description="Manage a knowledge base (one SQLite file). Without --kb: the shipped default.")
@@ -750,7 +888,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except _BadUsage as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
     logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING, format="%(levelname)s: %(message)s")
     try:
         return args.func(args)

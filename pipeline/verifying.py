@@ -28,6 +28,7 @@ from .adapting import Adaptation, variants
 from .problem import Problem
 
 if TYPE_CHECKING:
+    from sim.render import TrialCaption
     from sim.verify import TrialResult
 
 
@@ -122,6 +123,7 @@ def verify(
     progress=None,
     budget: int | None = DEFAULTS.budget,
     adapt: bool = True,
+    record=None,
 ) -> VerifiedSolution:
     """Simulate the solution's candidates (see the module docstring).
 
@@ -129,13 +131,18 @@ def verify(
     ops        : operations to verify, in any order (run in OPERATIONS order)
     verify_all : simulate every candidate, not only until the first success per operation
     actions, check : overrides of the action and goal-check parameters (:func:`sim_settings`)
-    render_dir : folder for before/after PNGs of every trial (created; checked before simulating)
+    render_dir : folder for a picture of every trial (before and at the check, side by side, with
+                 what happened written on it) and a contact sheet of them all (created; checked
+                 before simulating)
     progress   : progress(done, total) after each candidate
     budget     : at most this many trials per operation, candidates and adaptations together
                  (None: every candidate, and no adaptation limit beyond the variants)
     adapt      : when every candidate of an operation failed, spend the rest of the budget on small
                  changes of the failed ones, in rank order, round robin (:mod:`pipeline.adapting`);
                  not with ``verify_all``, which shows the candidates as they are
+    record     : record(verifier, trial, recorder) after each trial, the trial having been run
+                 with a :class:`sim.recording.Recorder` (the browser viewer replays them); results
+                 are the same with or without it
     """
     ops = check_ops(ops)
     budget = check_budget(budget)
@@ -145,35 +152,50 @@ def verify(
     first: dict = {op: None for op in ops}
     spent = {op: 0 for op in ops}
     images: list[Path] = []
+    pictures: list = []
     with open_verifier(problem, solution.target, actions, check) as verifier:
+
+        def run(candidate, op, point, vector, params=None, adaptation=None) -> Trial:
+            recorder = None if folder is None and record is None else _recorder()
+            result = verifier.trial(op, point, vector, params, recorder=recorder)
+            trial = Trial(candidate, op, result, adaptation)
+            trials.append(trial)
+            if record is not None:
+                record(verifier, trial, recorder)
+            if folder is not None:
+                pictures.append(_render(verifier, trial, recorder, folder, verifier.check))
+                images.append(pictures[-1][0])
+            return trial
+
         for done, (candidate, op) in enumerate(jobs, start=1):
             if (first[op] is None or verify_all) and (budget is None or spent[op] < budget):
                 spent[op] += 1
                 s = candidate.suggestions[op]
-                trial = Trial(candidate, op, verifier.trial(op, s.surface_point, s.vector))
-                trials.append(trial)
+                trial = run(candidate, op, s.surface_point, s.vector)
                 if trial.result.success and first[op] is None:
                     first[op] = trial
-                if folder is not None:
-                    images.extend(_render(verifier, trial, folder))
             if progress is not None:
                 progress(done, len(jobs))
         if adapt and not verify_all:
             for op in ops:
                 if first[op] is None:
                     left = None if budget is None else budget - spent[op]
-                    adapted = _adapt(problem, solution, op, [t for t in trials if t.op == op], verifier, left)
-                    trials.extend(adapted)
-                    first[op] = next((t for t in adapted if t.result.success), None)
-                    if folder is not None:
-                        for trial in adapted:
-                            images.extend(_render(verifier, trial, folder))
+                    failed = [t for t in trials if t.op == op]
+                    first[op] = _adapt(problem, solution, op, failed, verifier, left, run)
+        if len(pictures) > 1:
+            images.append(_sheet([image for _, image in pictures], folder / f"{solution.scene.name}-trials.png"))
     return VerifiedSolution(solution, ops, tuple(trials), first, tuple(images))
 
 
-def _adapt(problem, solution: Solution, op: str, failed: list, verifier, left: int | None) -> list[Trial]:
-    """Trials of variants of the failed candidates of ``op``, round robin in rank order, until one
-    succeeds or ``left`` trials are spent."""
+def _recorder():
+    from sim.recording import Recorder
+
+    return Recorder()
+
+
+def _adapt(problem, solution: Solution, op: str, failed: list, verifier, left: int | None, run) -> Trial | None:
+    """Variants of the failed candidates of ``op`` run (``run``, as verify's) round robin in rank order
+    until one succeeds (returned) or ``left`` trials are spent (None)."""
     params = verifier.actions
     limits = (params.stroke_min_mm, params.stroke_max_mm)
     queues = [
@@ -181,19 +203,19 @@ def _adapt(problem, solution: Solution, op: str, failed: list, verifier, left: i
                                              solution.fractions, limits)]
         for t in failed
     ]
-    done: list[Trial] = []
-    while any(queues) and (left is None or len(done) < left):
+    spent = 0
+    while any(queues) and (left is None or spent < left):
         for queue in queues:
-            if not queue or (left is not None and len(done) >= left):
+            if not queue or (left is not None and spent >= left):
                 continue
             candidate, variant = queue.pop(0)
             stroke = variant.adaptation.stroke_mm
             actions = params if stroke is None else dataclasses.replace(params, stroke_mm=stroke)
-            result = verifier.trial(op, variant.point, variant.vector, actions)
-            done.append(Trial(candidate, op, result, variant.adaptation))
-            if result.success:
-                return done
-    return done
+            trial = run(candidate, op, variant.point, variant.vector, actions, variant.adaptation)
+            spent += 1
+            if trial.result.success:
+                return trial
+    return None
 
 
 def check_budget(budget) -> int | None:
@@ -229,9 +251,18 @@ def simulate(problem: Problem, op: str, point, vector, actions=None, check=None,
         raise BadValueError(f"the vector must be a non-zero, finite direction (x, y, z), got {tuple(direction)!r}")
     folder = require_render_dir(render_dir)
     with open_verifier(problem, None, actions, check) as verifier:
-        result = verifier.trial(op, point, vector)
+        recorder = None if folder is None else _recorder()
+        result = verifier.trial(op, point, vector, recorder=recorder)
         if folder is not None:
-            _render_trial(verifier, result, folder, f"{problem.scene.name}-{result.op}")
+            from sim.render import TrialCaption, trial_image, write_png
+
+            caption = TrialCaption(
+                scene=problem.scene.name, rank=None, op=result.op, source="your action", rotation=None,
+                success=result.success, reason=result.reason, refused=result.stage == "rejected",
+                point=result.point, vector=result.vector, unit=problem.scene.unit,
+            )
+            image = trial_image(verifier.world, caption, recorder, verifier.check, result.final_poses)
+            write_png(image, folder / f"{problem.scene.name}-{result.op}.png")
     return result
 
 
@@ -254,32 +285,44 @@ def taught_solution(problem: Problem, example: Example) -> Solution:
                     example.contact_method, (candidate,))
 
 
-def check_taught(problem: Problem, example: Example, actions=None, check=None) -> VerifiedSolution:
-    """Simulate each operation of a taught example on its own scene, with the problem's goal."""
+def check_taught(problem: Problem, example: Example, actions=None, check=None, record=None) -> VerifiedSolution:
+    """Simulate each operation of a taught example on its own scene, with the problem's goal
+    (``record`` as in :func:`verify`)."""
     ops = [op for op in OPERATIONS if example.operations.get(op) is not None]
     solution = taught_solution(problem, example)
     if not ops:
         return VerifiedSolution(solution, (), (), {})
-    return verify(problem, solution, ops=ops, verify_all=True, actions=actions, check=check)
+    return verify(problem, solution, ops=ops, verify_all=True, actions=actions, check=check, record=record)
 
 
-def _render(verifier, trial: Trial, folder: Path) -> list[Path]:
-    """Before and after PNGs of one trial of a candidate."""
-    return _render_trial(verifier, trial.result, folder, f"{verifier.world.scene.name}-rank{trial.candidate.rank}-{trial.op}")
+def caption(trial: Trial, scene) -> "TrialCaption":
+    """The title of a trial's picture in ``scene`` (the analogy Scene solved): :class:`sim.render.TrialCaption`."""
+    from sim.render import TrialCaption
+
+    c, result = trial.candidate, trial.result
+    reason = result.reason + (f" ({trial.adaptation.describe()})" if trial.adapted else "")
+    return TrialCaption(
+        scene=scene.name, rank=c.rank, op=trial.op,
+        source=f"{c.example.scene}:{c.example.target or '?'} #{c.example.id}", rotation=c.rotation,
+        success=result.success, reason=reason, refused=result.stage == "rejected",
+        point=tuple(float(x) for x in result.point), vector=tuple(float(x) for x in result.vector), unit=scene.unit,
+    )
 
 
-def _render_trial(verifier, result: TrialResult, folder: Path, stem: str) -> list[Path]:
-    """Before and after PNGs of one trial, its suggestion drawn as an arrow."""
-    from sim.render import render_png
+def _render(verifier, trial: Trial, recorder, folder: Path, check) -> tuple[Path, object]:
+    """The picture of one trial (:func:`sim.render.trial_image`): (path, image)."""
+    from sim.render import trial_image, write_png
 
     world = verifier.world
-    world.reset()
-    arrow = (np.asarray(result.point), np.asarray(result.vector), result.op)
-    before = render_png(world, folder / f"{stem}-before.png", highlight=world.task.target, arrow=arrow)
-    after = render_png(
-        world, folder / f"{stem}-after.png", highlight=world.task.target, arrow=arrow, poses=result.final_poses
-    )
-    return [before, after]
+    stem = f"{world.scene.name}-rank{trial.candidate.rank}-{trial.op}"
+    image = trial_image(world, caption(trial, world.scene), recorder, check, trial.result.final_poses)
+    return write_png(image, folder / f"{stem}.png"), image
+
+
+def _sheet(images, path: Path) -> Path:
+    from sim.render import contact_sheet, write_png
+
+    return write_png(contact_sheet(images), path)
 
 
 def verified_to_dict(verified: VerifiedSolution) -> dict:
