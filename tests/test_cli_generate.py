@@ -32,9 +32,6 @@ def test_defaults_write_no_cloud_and_quarter_turns(capsys, tmp_path):
 
 
 def test_an_unknown_turn_is_a_usage_error(capsys, tmp_path):
-    import pytest
-
-    with pytest.raises(SystemExit) as exc:
-        run.main(["generate", "all", str(tmp_path), "--turn", "sideways"])
-    assert exc.value.code == 2
-    assert "invalid choice: 'sideways'" in capsys.readouterr().err
+    assert run.main(["generate", "all", str(tmp_path), "--turn", "sideways"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: ") and "sideways" in err and err.count("\n") == 1
