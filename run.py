@@ -35,8 +35,9 @@ examples:
 
 
 def _emit_json(data) -> None:
-    json.dump(data, sys.stdout, indent=2, sort_keys=False)
-    sys.stdout.write("\n")
+    from analogy.fileio import json_text, write_stdout
+
+    write_stdout(json_text(data))
 
 
 def _load(args):
@@ -331,11 +332,9 @@ def _physics_check(args, scene, task):
 
 def _replay(path):
     """An ``ask`` that returns the next non-comment line of an answers file, echoing it."""
-    try:
-        lines = Path(path).read_text(encoding="utf-8").splitlines()
-    except OSError as exc:
-        raise UsageError(f"cannot read answers file {path}: {exc.strerror}") from None
-    answers = iter([line for line in lines if not line.lstrip().startswith("#")])
+    from analogy.answers import read_answers
+
+    answers = iter(read_answers(path))
 
     def ask(prompt: str) -> str:
         answer = next(answers, None)
@@ -379,7 +378,9 @@ def cmd_kb_show(args) -> int:
     with _open_kb(args.kb, create=False) as kb:
         example = kb.get(args.id)
     if args.json:
-        sys.stdout.write(dumps([example]))
+        from analogy.fileio import write_stdout
+
+        write_stdout(dumps([example]))
         return EXIT_OK
     print(f"example {example.id} ({example.origin}{': ' + example.origin_detail if example.origin_detail else ''})")
     print(example_summary(example))
@@ -425,14 +426,11 @@ def cmd_kb_import(args) -> int:
 
 
 def cmd_kb_export(args) -> int:
-    from knowledge.textio import dumps
+    from knowledge.textio import export_file
 
     with _open_kb(args.kb, create=False) as kb:
-        text = dumps(kb.examples())
-    if args.file in (None, "-"):
-        sys.stdout.write(text)
-    else:
-        Path(args.file).write_text(text, encoding="utf-8")
+        export_file(kb, args.file or "-")
+    if args.file not in (None, "-"):
         print(f"exported to {args.file}")
     return EXIT_OK
 

@@ -24,7 +24,10 @@ import re
 import numpy as np
 
 from .boxes import Box, edge_point, face_point
-from .errors import BadValueError
+from .constants import LIMITS
+from .errors import AnswersFileError, BadValueError, shown
+from .examples import magnitude_problem, vector_problem
+from .fileio import read_regular
 from .frames import FACE_INDEX, FACES, from_canonical, scene_normals
 
 _AXES = {"x": 0, "y": 1, "z": 2}
@@ -48,7 +51,10 @@ def parse_point(text: str, box: Box, up: str) -> np.ndarray:
     values = _numbers(text)
     if values is not None:
         if len(values) != 3 or not np.all(np.isfinite(values)):
-            raise BadValueError(f"a point needs three finite numbers x, y, z; got {text!r}")
+            raise BadValueError(f"a point needs three finite numbers x, y, z; got {shown(text)}")
+        problem = magnitude_problem(values)
+        if problem:
+            raise BadValueError(f"a point coordinate of {problem}; got {shown(text)}")
         return np.array(values, dtype=np.float64)
     canonical = box.to_canonical(up)
     words = [p for p in _SPLIT.split(text) if p]
@@ -65,7 +71,7 @@ def parse_point(text: str, box: Box, up: str) -> np.ndarray:
     if len(words) > 1:
         coords = _numbers(" ".join(words[1:]))
         if coords is None or len(coords) != 2 or not all(0.0 <= c <= 1.0 for c in coords):
-            raise BadValueError(f"face coordinates are two numbers in [0, 1] after the face, like 'top 0.5 0.9'; got {text!r}")
+            raise BadValueError(f"face coordinates are two numbers in [0, 1] after the face, like 'top 0.5 0.9'; got {shown(text)}")
         uv = coords
     return from_canonical(face_point(canonical, head, uv[0], uv[1]), up)
 
@@ -76,7 +82,7 @@ def parse_vector(text: str, up: str) -> np.ndarray:
     values = _numbers(text)
     if values is not None and values:
         if len(values) != 3 or not np.all(np.isfinite(values)):
-            raise BadValueError(f"a vector needs three finite numbers x, y, z; got {text!r}")
+            raise BadValueError(f"a vector needs three finite numbers x, y, z; got {shown(text)}")
         vector = np.array(values, dtype=np.float64)
     elif re.fullmatch(r"[+-]?[xyz]", text):
         vector = np.zeros(3)
@@ -84,18 +90,41 @@ def parse_vector(text: str, up: str) -> np.ndarray:
     elif text in FACE_INDEX:
         vector = scene_normals(up)[FACE_INDEX[text]]
     else:
-        raise BadValueError(f"a vector is x, y, z, an axis like '-z', or a face name ({', '.join(FACES)}); got {text!r}")
+        raise BadValueError(f"a vector is x, y, z, an axis like '-z', or a face name ({', '.join(FACES)}); got {shown(text)}")
     if not np.any(vector):
         raise BadValueError("the vector is zero; it needs a direction")
+    problem = vector_problem(vector)
+    if problem:
+        raise BadValueError(f"the vector {shown(text)} cannot be used: {problem}")
     return vector
 
 
 def _check_faces(*names: str) -> None:
     for name in names:
         if name not in FACE_INDEX:
-            raise BadValueError(f"{name!r} is not a face; faces are {', '.join(FACES)}")
+            raise BadValueError(f"{shown(name)} is not a face; faces are {', '.join(FACES)}")
 
 
 def is_none(text: str) -> bool:
     """True for the answers that mean 'this operation makes no sense here'."""
     return text.strip().lower() in ("none", "n/a", "-", "skip")
+
+
+def read_answers(path) -> list[str]:
+    """The answers of a teach ``--answers`` file: one per line, lines starting with ``#`` left out.
+
+    The file is UTF-8 text of at most ``LIMITS.answers_bytes`` (a pipe such as
+    ``<(printf ...)`` is fine); AnswersFileError names the file, and the line
+    of an undecodable byte.
+    """
+    data = read_regular(path, AnswersFileError, max_bytes=LIMITS.answers_bytes, allow_pipe=True)
+    if data.startswith(b"\xef\xbb\xbf"):
+        data = data[3:]
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = data.count(b"\n", 0, exc.start) + 1
+        raise AnswersFileError(
+            path, f"not a text file: undecodable byte 0x{data[exc.start]:02x} (UTF-8 expected)", line
+        ) from None
+    return [line for line in text.splitlines() if not line.lstrip().startswith("#")]

@@ -59,7 +59,8 @@ from pathlib import Path
 import numpy as np
 
 from .constants import TOL
-from .errors import AnalogyError, TaskFileError
+from .errors import AnalogyError, TaskFileError, shown
+from .examples import magnitude_problem
 from .frames import unit_scale
 from .objwrite import DECIMALS, write_mtl, write_obj
 from .scene import SceneObject
@@ -130,7 +131,9 @@ class _Table:
         if value is None:
             raise self.fail(key, "missing; it is required for this shape")
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-            raise self.fail(key, f"must be a finite number, got {value!r}")
+            raise self.fail(key, f"must be a finite number, got {shown(value)}")
+        if magnitude_problem([value]):
+            raise self.fail(key, magnitude_problem([value]))
         if positive and value <= 0:
             raise self.fail(key, f"must be greater than 0, got {value!r}")
         return float(value)
@@ -147,7 +150,9 @@ class _Table:
             or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)
             or not all(math.isfinite(v) for v in value)
         ):
-            raise self.fail(key, f"must be three finite numbers [x, y, z], got {value!r}")
+            raise self.fail(key, f"must be three finite numbers [x, y, z], got {shown(value)}")
+        if magnitude_problem(value):
+            raise self.fail(key, f"a coordinate of {magnitude_problem(value)}")
         return np.array(value, dtype=np.float64)
 
 

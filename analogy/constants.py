@@ -1,6 +1,6 @@
 """Every tolerance and default of the engine, in one place (like trimesh's ``constants.tol``).
 
-Two frozen objects; code reads ``TOL.contact_mm`` or ``DEFAULTS.top_rotations``
+Three frozen objects; code reads ``TOL.contact_mm``, ``DEFAULTS.top_rotations`` or ``LIMITS.mtl_bytes``
 and never writes the number inline; the command line's help prints the values
 from here. Each field says its unit and why it has that value.
 
@@ -38,6 +38,16 @@ class Tolerances:
                         modelling program's float noise (the reference scenes have 0.0004 mm).
     json_zero           numbers below this (scene units, or unitless) are printed as 0.0 in
                         JSON, so -0.0 and float noise give stable bytes.
+    max_coordinate      the largest magnitude a coordinate, size or vector component may have
+                        anywhere it is read (scene files, knowledge, task files, answers), in
+                        scene units: 1e9 is 1000 km in mm, far beyond any scene, yet float64
+                        still resolves 1e-7 there and products of three such numbers (volumes,
+                        cross products) stay below 1e28, so nothing downstream overflows.
+                        Near 1e307 sizes overflowed to infinity and physics failed.
+    min_vector          the largest component of a force vector must be at least this (unitless):
+                        vectors are kept and printed as taught, not normalised, and JSON prints
+                        numbers below json_zero as 0, so a shorter vector would print as zero
+                        and its norm could underflow (1e-320 squared is 0).
     """
 
     contact_mm: float = 3.0
@@ -50,6 +60,26 @@ class Tolerances:
     teach_point_relative: float = 0.02
     near_gap_mm: float = 0.01
     json_zero: float = 1e-9
+    max_coordinate: float = 1e9
+    min_vector: float = 1e-6
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Sizes of inputs that are read whole, and of what an error message echoes back.
+
+    mtl_bytes      a material library (colours only) larger than this is ignored with a
+                   warning: real ones are kilobytes, and /dev/zero would fill memory.
+    answers_bytes  a teach ``--answers`` file holds a few short lines; a larger one is refused.
+    echo_chars     a value quoted in an error message is cut to about this many characters,
+                   so a 5 MB name gives a one-line error.
+    echo_items     lists quoted in an error message (valid object names) show this many items.
+    """
+
+    mtl_bytes: int = 8 * 1024 * 1024
+    answers_bytes: int = 1024 * 1024
+    echo_chars: int = 80
+    echo_items: int = 30
 
 
 @dataclass(frozen=True)
@@ -72,3 +102,4 @@ class Defaults:
 
 TOL = Tolerances()
 DEFAULTS = Defaults()
+LIMITS = Limits()

@@ -11,10 +11,42 @@ class per kind of bad input, each carrying where it came from:
 - :class:`UsageError`: a command-line value (the command line only).
 
 The CLI turns these into one line ``error: ...`` and exit code 2; anything
-else is a bug.
+else is a bug. Values quoted back in a message go through :func:`shown`, so a
+5 MB name still gives a short line.
 """
 
 from __future__ import annotations
+
+from .constants import LIMITS
+
+
+def shown(value, limit: int | None = None) -> str:
+    """``repr(value)`` for an error message, cut to about ``limit`` characters (default LIMITS.echo_chars).
+
+    A long string keeps its start and says how long it was: ``'aaaa...' (5000000 characters)``.
+    """
+    limit = LIMITS.echo_chars if limit is None else limit
+    if isinstance(value, (str, bytes)) and len(value) > limit:
+        unit = "characters" if isinstance(value, str) else "bytes"
+        return f"{value[:limit]!r}... ({len(value)} {unit})"
+    text = repr(value)
+    return text if len(text) <= limit else f"{text[:limit]}... ({len(text)} characters)"
+
+
+def cut(text: str, limit: int | None = None) -> str:
+    """``text`` unquoted, cut like :func:`shown` (for names printed bare)."""
+    limit = LIMITS.echo_chars if limit is None else limit
+    return text if len(text) <= limit else f"{text[:limit]}... ({len(text)} characters)"
+
+
+def shown_names(names, limit: int | None = None) -> str:
+    """Comma-separated names for an error message: each cut by :func:`shown`, at most LIMITS.echo_items."""
+    names = list(names)
+    limit = LIMITS.echo_items if limit is None else limit
+    parts = [cut(str(name)) for name in names[:limit]]
+    if len(names) > limit:
+        parts.append(f"... ({len(names) - limit} more)")
+    return ", ".join(parts) if parts else "(none)"
 
 
 class AnalogyError(Exception):
@@ -46,8 +78,7 @@ class UnknownObjectError(AnalogyError):
     def __init__(self, name: str, valid, where: str = "the scene"):
         self.name = name
         self.valid = list(valid)
-        shown = ", ".join(self.valid) if self.valid else "(none)"
-        super().__init__(f"no object named {name!r} in {where}; valid names: {shown}")
+        super().__init__(f"no object named {shown(name)} in {where}; valid names: {shown_names(self.valid)}")
 
 
 class KnowledgeBaseError(AnalogyError):
@@ -64,3 +95,11 @@ class WeightsFileError(FileError):
 
 class UsageError(BadValueError):
     """A command-line value is not acceptable (raised by the command line only)."""
+
+
+class AnswersFileError(FileError):
+    """A teach ``--answers`` file is missing, not a text file or too large."""
+
+
+class OutputFileError(FileError):
+    """An output file or stream cannot be written: a folder, a missing folder, a full disk."""

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .boxes import Box
+from .constants import TOL
 from .frames import FACES, half_sizes_to_canonical
 
 #: The manipulation operations, in the order they are taught and reported.
@@ -20,6 +21,38 @@ OPERATIONS: tuple[str, ...] = ("push", "pull", "spatula")
 
 #: Where an example came from.
 ORIGINS: tuple[str, ...] = ("taught", "imported", "simulated")
+
+
+def magnitude_problem(values) -> str | None:
+    """Why finite ``values`` are too large to be coordinates (beyond ``TOL.max_coordinate``), or None."""
+    largest = float(np.max(np.abs(values))) if np.size(values) else 0.0
+    if largest > TOL.max_coordinate:
+        return (f"{largest:.3g} is beyond {TOL.max_coordinate:g} in magnitude "
+                "(the largest accepted, analogy.constants TOL.max_coordinate)")
+    return None
+
+
+def vector_problem(vector) -> str | None:
+    """Why (3,) ``vector`` cannot be a force direction, or None.
+
+    Refused: a non-finite or too large component (beyond ``TOL.max_coordinate``,
+    which would overflow when normalised), the zero vector, and a vector whose
+    largest component is below ``TOL.min_vector`` (which would underflow when
+    normalised and print as a zero vector).
+    """
+    arr = np.asarray(vector, dtype=np.float64)
+    if arr.shape != (3,) or not np.all(np.isfinite(arr)):
+        return "it is not 3 finite numbers"
+    too_large = magnitude_problem(arr)
+    if too_large:
+        return f"a component of {too_large}"
+    largest = float(np.max(np.abs(arr)))
+    if largest == 0.0:
+        return "it is zero; it needs a direction"
+    if largest < TOL.min_vector:
+        return (f"it is too short to give a direction: its largest component must be at least {TOL.min_vector:g} "
+                "(analogy.constants TOL.min_vector)")
+    return None
 
 
 @dataclass(frozen=True)

@@ -33,6 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import SceneFileError
+from .fileio import write_bytes_atomic
 from .scene import SceneObject
 
 #: Decimal places of every coordinate and colour component written.
@@ -119,8 +120,7 @@ def write_obj(path, objects, mtl_name: str | None = None, header: str = "") -> P
     _check_objects(path, objects)
     if mtl_name is None:
         mtl_name = path.with_suffix(".mtl").name
-    path.write_bytes(obj_text(objects, mtl_name, header).encode("utf-8"))
-    return path
+    return write_bytes_atomic(path, obj_text(objects, mtl_name, header).encode("utf-8"))
 
 
 def write_mtl(path, objects, header: str = "") -> Path:
@@ -128,5 +128,4 @@ def write_mtl(path, objects, header: str = "") -> Path:
     path = Path(path)
     objects = list(objects)
     _check_objects(path, objects)
-    path.write_bytes(mtl_text(objects, header).encode("utf-8"))
-    return path
+    return write_bytes_atomic(path, mtl_text(objects, header).encode("utf-8"))

@@ -18,7 +18,8 @@ import numpy as np
 
 from .boxes import Box
 from .constants import TOL
-from .errors import SceneFileError, UnknownObjectError
+from .errors import SceneFileError, UnknownObjectError, shown
+from .fileio import not_regular_reason
 from .frames import check_unit, check_up
 
 log = logging.getLogger(__name__)
@@ -92,17 +93,29 @@ class Scene:
 
 
 def file_sha256(path) -> str:
-    """Hex SHA-256 of a file's bytes (scene identity in the knowledge base)."""
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+    """Hex SHA-256 of a file's bytes (scene identity in the knowledge base), read in 1 MiB pieces."""
+    digest = hashlib.sha256()
+    with open(path, "rb") as handle:
+        for piece in iter(lambda: handle.read(1 << 20), b""):
+            digest.update(piece)
+    return digest.hexdigest()
 
 
 def check_object(obj: SceneObject, path) -> SceneObject:
-    """Raise SceneFileError if ``obj`` has no faces, bad numbers, or no volume."""
-    where = f"object {obj.name!r}" + (f" (line {obj.line})" if obj.line else "")
+    """Raise SceneFileError if ``obj`` has no faces, bad or too large numbers, or no volume."""
+    where = f"object {shown(obj.name)}" + (f" (line {obj.line})" if obj.line else "")
     if len(obj.faces) == 0:
         raise SceneFileError(path, f"{where} has no faces", obj.line)
     if not np.all(np.isfinite(obj.vertices)):
         raise SceneFileError(path, f"{where} has NaN or infinite coordinates", obj.line)
+    largest = float(np.abs(obj.vertices).max())
+    if largest > TOL.max_coordinate:
+        raise SceneFileError(
+            path,
+            f"{where} has a coordinate of magnitude {largest:.3g}, beyond {TOL.max_coordinate:g} "
+            "(the largest accepted, analogy.constants TOL.max_coordinate)",
+            obj.line,
+        )
     extent = obj.vertices.max(axis=0) - obj.vertices.min(axis=0)
     centred = obj.vertices - obj.vertices.mean(axis=0)
     singular = np.linalg.svd(centred, compute_uv=False) if len(centred) >= 3 else np.zeros(1)
@@ -114,13 +127,15 @@ def check_object(obj: SceneObject, path) -> SceneObject:
 def load_scene(path, unit: str = "mm", up: str = "y") -> Scene:
     """Load a scene file. OBJ through our own parser, other formats through trimesh.
 
-    Raises SceneFileError naming the file (and line, for OBJ) on any problem.
+    Raises SceneFileError naming the file (and line, for OBJ) on any problem;
+    a folder, a FIFO, a device or standard input is refused saying what it is.
     """
     path = Path(path)
     check_unit(unit)
     check_up(up)
-    if not path.is_file():
-        raise SceneFileError(path, "no such file")
+    reason = not_regular_reason(path)
+    if reason is not None:
+        raise SceneFileError(path, reason if reason.startswith(("no such", "cannot")) else f"{reason}; give the path of a scene file (OBJ, STL, PLY, GLB/glTF or OFF)")
     if path.suffix.lower() == ".obj":
         from .objfile import read_obj
 

@@ -25,7 +25,8 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .errors import TaskFileError
+from .errors import TaskFileError, cut, shown, shown_names
+from .fileio import read_regular
 from .frames import FACES, UNITS, UP_AXES
 
 log = logging.getLogger(__name__)
@@ -76,28 +77,32 @@ def _names(path, table: dict, key: str, where: str, what: str = "object names") 
     if isinstance(value, str):
         value = [value]
     if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
-        raise TaskFileError(path, f"[{where}] {key} must be a list of {what}, got {value!r}")
+        raise TaskFileError(path, f"[{where}] {key} must be a list of {what}, got {shown(value)}")
     return tuple(value)
 
 
 def _choice(path, table: dict, key: str, where: str, choices, default: str) -> str:
     value = table.get(key, default)
     if value not in choices:
-        raise TaskFileError(path, f"[{where}] {key} must be one of {', '.join(choices)}, got {value!r}")
+        raise TaskFileError(path, f"[{where}] {key} must be one of {', '.join(choices)}, got {shown(value)}")
     return value
+
+
+def _read_error(path, message: str) -> TaskFileError:
+    if message == "no such file":
+        return TaskFileError(path, "no such task file")
+    reason = message[len("cannot read: "):] if message.startswith("cannot read: ") else f"it {message}"
+    return TaskFileError(path, f"cannot read the task file: {reason}")
 
 
 def load_task(path) -> Task:
     """Parse a task file. Raises TaskFileError (file and line) when it does not parse or fit the schema."""
     path = Path(path)
+    data = read_regular(path, _read_error)
     try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise TaskFileError(path, "no such task file") from None
+        text = data.decode("utf-8")
     except UnicodeDecodeError:
         raise TaskFileError(path, "not a UTF-8 text file") from None
-    except OSError as exc:
-        raise TaskFileError(path, f"cannot read the task file: {exc.strerror or exc}") from None
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
@@ -108,17 +113,17 @@ def load_task(path) -> Task:
         raise TaskFileError(path, "[scene] and [task] must be tables")
     for table, values in (("scene", scene), ("task", task)):
         for key in sorted(set(values) - _KNOWN[table]):
-            log.warning("%s: [%s] %s is not a key of the task schema (a typo?); it is ignored", path, table, key)
+            log.warning("%s: [%s] %s is not a key of the task schema (a typo?); it is ignored", path, table, cut(key))
     file_name = scene.get("file", path.with_suffix(".obj").name)
     if not isinstance(file_name, str) or not file_name:
-        raise TaskFileError(path, f"[scene] file must be a file name, got {file_name!r}")
+        raise TaskFileError(path, f"[scene] file must be a file name, got {shown(file_name)}")
     target = task.get("target")
     if target is not None and not isinstance(target, str):
-        raise TaskFileError(path, f"[task] target must be an object name, got {target!r}")
+        raise TaskFileError(path, f"[task] target must be an object name, got {shown(target)}")
     expose = _names(path, task, "expose", "task", what="face names")
     for face in expose:
         if face not in FACES:
-            raise TaskFileError(path, f"[task] expose names {face!r}, which is not a face; faces are {', '.join(FACES)}")
+            raise TaskFileError(path, f"[task] expose names {shown(face)}, which is not a face; faces are {', '.join(FACES)}")
     return Task(
         path=path,
         scene_file=(path.parent / file_name),
@@ -137,18 +142,18 @@ def check_task(task: Task, names) -> Task:
     """Check every object name of ``task`` against a scene's ``names``; TaskFileError on the first miss."""
     valid = list(names)
     known = set(valid)
-    listed = ", ".join(valid)
+    listed = shown_names(valid)
     groups = [("[scene] static", task.static), ("[task] still", task.still)]
     if task.target is not None:
         groups.insert(0, ("[task] target", (task.target,)))
     for where, group in groups:
         for name in group:
             if name not in known:
-                raise TaskFileError(task.path, f"{where} names {name!r}, which is not in {task.scene_file.name}; valid names: {listed}")
+                raise TaskFileError(task.path, f"{where} names {shown(name)}, which is not in {task.scene_file.name}; valid names: {listed}")
     if task.target is not None and task.target in task.static:
-        raise TaskFileError(task.path, f"the target {task.target!r} is listed as static furniture")
+        raise TaskFileError(task.path, f"the target {shown(task.target)} is listed as static furniture")
     if task.target is not None and task.target in task.still:
-        raise TaskFileError(task.path, f"the target {task.target!r} is also listed in [task] still")
+        raise TaskFileError(task.path, f"the target {shown(task.target)} is also listed in [task] still")
     return task
 
 

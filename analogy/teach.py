@@ -16,7 +16,7 @@ import numpy as np
 
 from .answers import is_none, parse_point, parse_vector
 from .contact import Contacts
-from .errors import AnalogyError, BadValueError
+from .errors import AnalogyError, BadValueError, shown
 from .constants import TOL
 from .examples import OPERATIONS, Example, Operation, example_of
 from .frames import FACES, unit_scale
@@ -62,7 +62,7 @@ def ask_until_valid(ask, say, prompt: str, parse, strict: bool):
             return parse(answer)
         except AnalogyError as exc:
             if strict:
-                raise BadValueError(f"{prompt.strip()} {answer.strip()!r}: {exc}") from None
+                raise BadValueError(f"{prompt.strip()} {shown(answer.strip())}: {exc}") from None
             say(f"  {exc}")
 
 

@@ -23,6 +23,7 @@ import uuid
 from pathlib import Path
 
 from analogy.errors import KnowledgeBaseError
+from analogy.fileio import write_bytes_new
 
 from .store import SCHEMA_VERSION, KnowledgeBase, check_example
 from .textio import dumps, read_file
@@ -148,17 +149,11 @@ def add_to_default(example, examples_dir=None, path=None) -> Path:
     check_example(example)
     text = dumps([example])
     base = example_file_name(example)[: -len(".toml")]
+    data = text.encode("utf-8")
     for n in range(1, 10_000):
         target = examples_dir / (f"{base}.toml" if n == 1 else f"{base}-{n}.toml")
-        tmp = examples_dir / f".{target.name}.{os.getpid()}.{uuid.uuid4().hex}.tmp"
-        tmp.write_text(text, encoding="utf-8", newline="\n")
-        try:
-            os.link(tmp, target)  # atomic and never overwrites: fails if the name is taken
-        except FileExistsError:
-            continue
-        finally:
-            tmp.unlink(missing_ok=True)
-        break
+        if write_bytes_new(target, data):  # atomic and never overwrites: False if the name is taken
+            break
     else:
         raise KnowledgeBaseError(f"no free file name for {base}.toml in {examples_dir}")
     ensure_default_kb(path, examples_dir)

@@ -34,8 +34,10 @@ from pathlib import Path
 
 import numpy as np
 
-from analogy.errors import KnowledgeBaseError, BadValueError
-from analogy.examples import OPERATIONS, ORIGINS, Example, Operation
+from analogy.constants import TOL
+from analogy.errors import BadValueError, KnowledgeBaseError, shown, shown_names
+from analogy.examples import OPERATIONS, ORIGINS, Example, Operation, magnitude_problem, vector_problem
+from analogy.fileio import file_kind
 from analogy.frames import FACES, UNITS, UP_AXES
 
 log = logging.getLogger(__name__)
@@ -48,6 +50,15 @@ CONTACT_METHODS: tuple[str, ...] = ("legacy", "exact")
 
 #: Seconds a writer waits for another process's transaction before giving up.
 BUSY_TIMEOUT_S = 10.0
+
+#: SQLite errors of a read-only connection that cannot set up its WAL index (a folder one may not write).
+_READONLY_SETUP_ERRORS = {
+    "SQLITE_READONLY_DIRECTORY", "SQLITE_READONLY_CANTINIT", "SQLITE_READONLY_CANTLOCK", "SQLITE_CANTOPEN",
+    "SQLITE_READONLY",
+}
+
+#: The ids SQLite can hold (a 64-bit signed INTEGER PRIMARY KEY); others name no example.
+_ID_RANGE = (-(1 << 63), (1 << 63) - 1)
 
 _AXES = ("x", "y", "z")
 
@@ -157,72 +168,141 @@ def split_statements(script: str) -> list[str]:
     return statements
 
 
-def _finite(values, shape) -> bool:
-    arr = np.asarray(values, dtype=np.float64)
-    return arr.shape == shape and bool(np.all(np.isfinite(arr)))
+def _fmt(values) -> str:
+    return shown(np.asarray(values).tolist())
 
 
-def check_example(example: Example) -> Example:
-    """Return ``example`` if the store can keep it, else raise KnowledgeBaseError saying what is wrong."""
-
-    def bad(message):
-        raise KnowledgeBaseError(f"cannot store example of scene {example.scene!r} target {example.target!r}: {message}")
-
+def _string_problem(example: Example) -> str | None:
+    """What is wrong with the text fields of ``example``, or None."""
     for name in ("scene", "target", "scene_path", "scene_sha256", "unit", "up", "contact_method", "origin", "origin_detail"):
         value = getattr(example, name)
         if not isinstance(value, str):
-            bad(f"{name} must be a string, got {type(value).__name__}")
+            return f"{name} must be a string, got {type(value).__name__}"
         try:
             value.encode("utf-8")
         except UnicodeEncodeError:
-            bad(f"{name} {value!r} is not valid Unicode text")
+            return f"{name} {shown(value)} is not valid Unicode text"
     if not example.scene:
-        bad("the scene name is empty")
-    if example.unit not in UNITS:
-        bad(f"unit must be one of {', '.join(UNITS)}, got {example.unit!r}")
-    if example.up not in UP_AXES:
-        bad(f"up must be one of {', '.join(UP_AXES)}, got {example.up!r}")
-    if example.contact_method not in CONTACT_METHODS:
-        bad(f"contact_method must be one of {', '.join(CONTACT_METHODS)}, got {example.contact_method!r}")
-    if example.origin not in ORIGINS:
-        bad(f"origin must be one of {', '.join(ORIGINS)}, got {example.origin!r}")
-    if not _finite(example.center, (3,)):
-        bad(f"center must be 3 finite numbers, got {example.center}")
-    if not _finite(example.half_size, (3,)) or np.any(example.half_size < 0):
-        bad(f"half_size must be 3 finite numbers >= 0, got {example.half_size}")
-    if not np.all(np.isin(example.levels, (0, 1, 2))):
-        bad(f"levels must be 0, 1 or 2 per face, got {example.levels}")
-    known = example.fractions[~np.isnan(example.fractions)]
-    if np.any((known < 0) | (known > 1)):
-        bad(f"fractions must lie in [0, 1] (NaN = unknown), got {example.fractions}")
+        return "the scene name is empty"
+    for name, choices in (("unit", UNITS), ("up", UP_AXES), ("contact_method", CONTACT_METHODS), ("origin", ORIGINS)):
+        if getattr(example, name) not in choices:
+            return f"{name} must be one of {', '.join(choices)}, got {shown(getattr(example, name))}"
+    return None
+
+
+def _first_numeric_problem(center, half, levels, fractions, points, vectors, present) -> tuple[int, str] | None:
+    """(row, what is wrong) of the first row whose numbers the store cannot keep, or None; vectorised.
+
+    center, half (n, 3); levels, fractions (n, 6) (levels as floats: a value read
+    from a file may be 7 or 0.5); points, vectors (n, 3, 3) per operation;
+    present (n, 3) bool, where an operation is taught. Limits: TOL.max_coordinate,
+    TOL.flat_ratio, TOL.min_vector.
+    """
+    big = TOL.max_coordinate
+    with np.errstate(invalid="ignore"):
+        center_bad = ~np.all(np.abs(center) <= big, axis=1)  # NaN fails the comparison
+        half_bad = ~np.all((half > 0) & (half <= big), axis=1)
+        flat = ~half_bad & (half.min(axis=1) < TOL.flat_ratio * half.max(axis=1))
+        levels_bad = ~np.all(np.isin(levels, (0, 1, 2)), axis=1)
+        fractions_bad = np.any(~np.isnan(fractions) & ~((fractions >= 0) & (fractions <= 1)), axis=1)
+        finite_ops = np.all(np.isfinite(points), axis=2) & np.all(np.isfinite(vectors), axis=2)
+        point_far = np.any(np.abs(points) > big, axis=2)
+        longest = np.max(np.abs(vectors), axis=2)
+        vector_bad = (longest > big) | (longest < TOL.min_vector)
+    ops_bad = present & (~finite_ops | point_far | vector_bad)
+    bad = center_bad | half_bad | flat | levels_bad | fractions_bad | ops_bad.any(axis=1)
+    if not bad.any():
+        return None
+    r = int(np.argmax(bad))
+    if center_bad[r]:
+        return r, f"center must be 3 finite numbers within +-{big:g} (TOL.max_coordinate), got {_fmt(center[r])}"
+    if half_bad[r]:
+        return r, f"half_size must be 3 finite numbers > 0 and at most {big:g} (TOL.max_coordinate), got {_fmt(half[r])}"
+    if flat[r]:
+        return r, (f"half_size {_fmt(half[r])} is flat: its smallest is below {TOL.flat_ratio:g} of its largest "
+                   "(TOL.flat_ratio), so the box has no volume")
+    if levels_bad[r]:
+        return r, f"levels must be 0, 1 or 2 per face, got {_fmt(levels[r])}"
+    if fractions_bad[r]:
+        return r, f"fractions must lie in [0, 1] (NaN = unknown), got {_fmt(fractions[r])}"
+    k = int(np.argmax(ops_bad[r]))
+    op, point, vector = OPERATIONS[k], points[r, k], vectors[r, k]
+    if not finite_ops[r, k]:
+        return r, f"{op} point and vector must be finite, got {_fmt(point)} and {_fmt(vector)}"
+    if point_far[r, k]:
+        return r, f"{op} point {_fmt(point)}: a coordinate of {magnitude_problem(point)}"
+    return r, f"{op} vector {_fmt(vector)} cannot be used: {vector_problem(vector)}"
+
+
+def _operation_arrays(examples) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """points, vectors (n, 3, 3) and present (n, 3) of ``examples``' operations (NaN where absent)."""
+    points = np.full((len(examples), len(OPERATIONS), 3), np.nan)
+    vectors = np.full_like(points, np.nan)
+    present = np.zeros((len(examples), len(OPERATIONS)), dtype=bool)
+    for i, example in enumerate(examples):
+        for k, op in enumerate(OPERATIONS):
+            taught = example.operations.get(op)
+            if taught is not None:
+                points[i, k], vectors[i, k], present[i, k] = taught.point, taught.vector, True
+    return points, vectors, present
+
+
+def check_example(example: Example) -> Example:
+    """Return ``example`` if the store can keep it, else raise KnowledgeBaseError saying what is wrong.
+
+    Refused, as on teach: text fields that are not text or not one of their
+    choices; a centre, point or vector component beyond TOL.max_coordinate; a
+    box with a half size <= 0 or flatter than TOL.flat_ratio; levels other than
+    0, 1, 2; fractions outside [0, 1]; a zero vector or one shorter than
+    TOL.min_vector (it would not survive normalising or printing).
+    """
+
+    def bad(message):
+        raise KnowledgeBaseError(
+            f"cannot store example of scene {shown(example.scene)} target {shown(example.target)}: {message}"
+        )
+
+    problem = _string_problem(example)
+    if problem:
+        bad(problem)
     for op in OPERATIONS:
         taught = example.operations.get(op)
-        if taught is None:
-            continue
-        if not isinstance(taught, Operation):
+        if taught is not None and not isinstance(taught, Operation):
             bad(f"operation {op!r} must be an Operation or None, got {type(taught).__name__}")
-        if not (_finite(taught.point, (3,)) and _finite(taught.vector, (3,))):
-            bad(f"{op} point and vector must be finite, got {taught.point} and {taught.vector}")
+    arrays = [np.asarray(getattr(example, name), dtype=np.float64) for name in ("center", "half_size", "levels", "fractions")]
+    if [a.shape for a in arrays] != [(3,), (3,), (6,), (6,)]:
+        bad("center and half_size need 3 numbers, levels and fractions 6")
+    found = _first_numeric_problem(*(a[None] for a in arrays), *_operation_arrays([example]))
+    if found:
+        bad(found[1])
     return example
 
 
 class KnowledgeBase:
     """A knowledge base file: open with :meth:`open`, use as a context manager or :meth:`close` it."""
 
-    def __init__(self, path: Path, connection: sqlite3.Connection):
+    def __init__(self, path: Path, connection: sqlite3.Connection, writable: bool = True):
         """Use :meth:`KnowledgeBase.open`; this wraps an already checked connection."""
         self.path = path
         self._conn = connection
         self._depth = 0
+        self._writable = writable
 
     # -- opening -------------------------------------------------------------------------------
 
     @classmethod
     def open(cls, path, create: bool = True) -> "KnowledgeBase":
-        """Open (and with ``create``, create or migrate) the knowledge base at ``path``.
+        """Open the knowledge base at ``path``.
+
+        create=True  : create it if missing (or migrate it to this schema version); read-write.
+        create=False : it must exist; it is opened read-only (SQLite ``mode=ro``), so a read
+                       never writes, not even a schema into an empty file, and a file in a
+                       folder one may not write can be read. The first write (``add``,
+                       ``remove``, ...) reopens it read-write.
 
         Raises KnowledgeBaseError naming the file when it is missing (``create=False``),
-        not SQLite, of another schema, or of a newer schema version than this code knows.
+        empty (``create=False``), a folder or device, not SQLite, of another schema, or of
+        a newer schema version than this code knows.
         """
         path = Path(path)
         if not create and not path.exists():
@@ -233,28 +313,108 @@ class KnowledgeBase:
             )
         if path.is_dir():
             raise KnowledgeBaseError(f"{path} is a folder, not a knowledge base file")
+        if path.exists() and not path.is_file():
+            raise KnowledgeBaseError(f"{path} is {file_kind(path.stat().st_mode)}, not a knowledge base file")
+        if not create:
+            return cls._open_readonly(path)
         if not path.parent.is_dir():
             raise KnowledgeBaseError(f"cannot create knowledge base {path}: folder {path.parent} does not exist")
+        kb = cls(path, cls._connect(path, str(path), uri=False))
+        kb._guarded(kb._set_up_writable)
+        return kb
+
+    @staticmethod
+    def _connect(path: Path, target: str, uri: bool) -> sqlite3.Connection:
         try:
-            conn = sqlite3.connect(str(path), timeout=BUSY_TIMEOUT_S, isolation_level=None)
-        except sqlite3.Error as exc:
-            raise KnowledgeBaseError(f"cannot open knowledge base {path}: {exc}") from None
-        kb = cls(path, conn)
-        try:
+            conn = sqlite3.connect(target, timeout=BUSY_TIMEOUT_S, isolation_level=None, uri=uri)
             conn.execute(f"PRAGMA busy_timeout = {int(BUSY_TIMEOUT_S * 1000)}")
             conn.execute("PRAGMA foreign_keys = ON")
-            kb._check_and_migrate()
-            kb._apply_journal_mode("delete" if kb.get_meta("journal_mode") == "delete" else "wal")
+        except sqlite3.Error as exc:
+            raise KnowledgeBaseError(f"cannot open knowledge base {path}: {exc}") from None
+        return conn
+
+    def _guarded(self, step) -> None:
+        """Run ``step()`` on the open connection; close it and raise KnowledgeBaseError on any SQLite error."""
+        try:
+            step()
+        except sqlite3.OperationalError as exc:
+            self.close()
+            raise KnowledgeBaseError(f"cannot open knowledge base {self.path}: {exc}") from None
+        except sqlite3.DatabaseError as exc:
+            self.close()
+            raise KnowledgeBaseError(f"{self.path} is not a knowledge base (not a readable SQLite file: {exc})") from None
+        except BaseException:
+            self.close()
+            raise
+
+    def _set_up_writable(self) -> None:
+        self._check_and_migrate()
+        self._apply_journal_mode("delete" if self.get_meta("journal_mode") == "delete" else "wal")
+
+    @classmethod
+    def _open_readonly(cls, path: Path) -> "KnowledgeBase":
+        if path.stat().st_size == 0:
+            raise KnowledgeBaseError(
+                f"{path} is empty (0 bytes), not a knowledge base; commands that only read never create one "
+                f"(analogy kb import FILE --kb {path} or analogy teach SCENE --kb {path} do)"
+            )
+        kb = cls(path, cls._connect_readonly(path), writable=False)
+        kb._guarded(kb._check_readonly_schema)
+        return kb
+
+    @classmethod
+    def _connect_readonly(cls, path: Path) -> sqlite3.Connection:
+        """A ``mode=ro`` connection; ``immutable=1`` where SQLite cannot set up its WAL index (a read-only folder).
+
+        A WAL-mode file needs a ``-shm`` file beside it even to be read; in a
+        folder one may not write it cannot be made. The file is then read as
+        immutable, which is exact as long as no ``-wal`` file holds changes not
+        yet merged into it (checked: such a file is refused instead).
+        """
+        uri = path.resolve().as_uri()
+        conn = cls._connect(path, f"{uri}?mode=ro", uri=True)
+        try:
+            conn.execute("SELECT count(*) FROM sqlite_master").fetchone()
+            return conn
         except sqlite3.OperationalError as exc:
             conn.close()
-            raise KnowledgeBaseError(f"cannot open knowledge base {path}: {exc}") from None
+            if getattr(exc, "sqlite_errorname", "") not in _READONLY_SETUP_ERRORS:
+                raise KnowledgeBaseError(f"cannot open knowledge base {path}: {exc}") from None
+            wal = Path(f"{path}-wal")
+            if wal.exists() and wal.stat().st_size > 0:
+                raise KnowledgeBaseError(
+                    f"cannot read {path}: {exc}, and {wal.name} beside it holds changes not yet merged into it; "
+                    "open it once where its folder can be written"
+                ) from None
         except sqlite3.DatabaseError as exc:
             conn.close()
             raise KnowledgeBaseError(f"{path} is not a knowledge base (not a readable SQLite file: {exc})") from None
-        except BaseException:
-            conn.close()
-            raise
-        return kb
+        log.info("%s: its folder is read-only; reading it as immutable", path)
+        return cls._connect(path, f"{uri}?mode=ro&immutable=1", uri=True)
+
+    def _check_readonly_schema(self) -> None:
+        latest = len(MIGRATIONS)
+        version = self._pragma("user_version")
+        if version == latest:
+            self._check_application_id()
+            return
+        self._check_version(version)  # newer versions and foreign schemas are refused here
+        if version == 0:
+            raise KnowledgeBaseError(
+                f"{self.path} is an SQLite file without a knowledge base schema; commands that only read never "
+                f"write one (analogy kb import FILE --kb {self.path} does)"
+            )
+        raise KnowledgeBaseError(
+            f"{self.path} has knowledge base schema version {version}, older than {latest}; a command that "
+            f"writes to it (analogy kb import FILE --kb {self.path}) upgrades it"
+        )
+
+    def _become_writable(self) -> None:
+        """Reopen a read-only knowledge base read-write (migrating it if needed), for a write."""
+        self.close()
+        self._conn = self._connect(self.path, str(self.path), uri=False)
+        self._writable = True
+        self._guarded(self._set_up_writable)
 
     def _check_and_migrate(self) -> None:
         latest = len(MIGRATIONS)
@@ -339,6 +499,8 @@ class KnowledgeBase:
         too) rolls everything back and propagates; SQLite constraint failures
         become KnowledgeBaseError, a file locked longer than the busy timeout too.
         """
+        if not self._writable:
+            self._become_writable()
         conn = self._db
         if self._depth:
             self._depth += 1
@@ -427,11 +589,13 @@ class KnowledgeBase:
         nothing) if an id is unknown (listing nearby ids) or the scene has no
         examples (listing the known scene names).
         """
-        ids = [int(i) for i in ids]
+        ids = [_example_id(i) for i in ids]
         if not ids and scene is None:
             raise BadValueError("nothing to remove: give example ids or a scene name")
         with self.transaction() as conn:
             for example_id in ids:
+                if not _ID_RANGE[0] <= example_id <= _ID_RANGE[1]:
+                    raise self._missing(example_id)
                 if conn.execute("SELECT 1 FROM examples WHERE id = ?", (example_id,)).fetchone() is None:
                     raise self._missing(example_id)
             doomed = set(ids)
@@ -440,8 +604,8 @@ class KnowledgeBase:
                     "SELECT e.id FROM examples e JOIN scenes s ON s.id = e.scene_id WHERE s.name = ?", (scene,)
                 ).fetchall()
                 if not rows:
-                    known = ", ".join(name for name, _ in self.scenes()) or "(none)"
-                    raise KnowledgeBaseError(f"no examples of scene {scene!r} in {self.path}; known scenes: {known}")
+                    known = shown_names([name for name, _ in self.scenes()])
+                    raise KnowledgeBaseError(f"no examples of scene {shown(scene)} in {self.path}; known scenes: {known}")
                 doomed.update(r[0] for r in rows)
             conn.executemany("DELETE FROM examples WHERE id = ?", [(i,) for i in sorted(doomed)])
             conn.execute("DELETE FROM scenes WHERE id NOT IN (SELECT DISTINCT scene_id FROM examples)")
@@ -498,8 +662,12 @@ class KnowledgeBase:
         return self._db.execute("SELECT count(*) FROM examples").fetchone()[0]
 
     def examples(self) -> list[Example]:
-        """Every example in id order (= insertion order), with ``.id`` set. One query."""
-        return _rows_to_examples(self._db.execute(_SELECT + " ORDER BY e.id").fetchall())
+        """Every example in id order (= insertion order), with ``.id`` set. One query.
+
+        Every row is checked as it is read (a file edited by hand); KnowledgeBaseError
+        names the file, the example id and what is wrong.
+        """
+        return _rows_to_examples(self._db.execute(_SELECT + " ORDER BY e.id").fetchall(), self.path)
 
     def source(self) -> "KnowledgeSource":
         """The examples as the scorer reads them: arrays in one query, Example objects on demand.
@@ -512,10 +680,13 @@ class KnowledgeBase:
 
     def get(self, example_id: int) -> Example:
         """The example with ``example_id``; KnowledgeBaseError listing nearby ids if there is none."""
-        rows = self._db.execute(_SELECT + " WHERE e.id = ?", (int(example_id),)).fetchall()
+        example_id = _example_id(example_id)
+        if not _ID_RANGE[0] <= example_id <= _ID_RANGE[1]:
+            raise self._missing(example_id)
+        rows = self._db.execute(_SELECT + " WHERE e.id = ?", (example_id,)).fetchall()
         if not rows:
-            raise self._missing(int(example_id))
-        return _rows_to_examples(rows)[0]
+            raise self._missing(example_id)
+        return _rows_to_examples(rows, self.path)[0]
 
     def ids(self) -> list[int]:
         """All example ids, ascending."""
@@ -531,11 +702,11 @@ class KnowledgeBase:
     def _missing(self, example_id: int) -> KnowledgeBaseError:
         ids = self.ids()
         if not ids:
-            return KnowledgeBaseError(f"no example with id {example_id} in {self.path}: it holds no examples")
+            return KnowledgeBaseError(f"no example with id {shown(example_id)} in {self.path}: it holds no examples")
         at = bisect.bisect_left(ids, example_id)
         near = ids[max(0, at - 3) : at + 3]
         return KnowledgeBaseError(
-            f"no example with id {example_id} in {self.path}; nearby ids: {', '.join(map(str, near))} "
+            f"no example with id {shown(example_id)} in {self.path}; nearby ids: {', '.join(map(str, near))} "
             f"({len(ids)} examples, ids {ids[0]} to {ids[-1]})"
         )
 
@@ -556,8 +727,18 @@ class KnowledgeSource:
         rows = kb._db.execute(_SELECT_ARRAYS).fetchall()
         self._kb = kb
         self.ids = np.array([r[0] for r in rows], dtype=np.int64)
-        numbers = np.array([r[2:] for r in rows], dtype=np.float64).reshape(-1, 9)
-        half, self._levels = numbers[:, :3], numbers[:, 3:].astype(np.int64)
+        numbers = _numbers(rows, 2, _ARRAY_COLUMNS, kb.path).reshape(-1, 9)
+        half, levels = numbers[:, :3], numbers[:, 3:]
+        n = len(rows)
+        nothing = np.full((n, len(OPERATIONS), 3), np.nan)
+        found = _first_numeric_problem(np.zeros((n, 3)), half, levels, np.full((n, 6), np.nan), nothing, nothing,
+                                       np.zeros((n, len(OPERATIONS)), dtype=bool))
+        if found:
+            raise _row_error(kb.path, rows[found[0]][0], found[1])
+        for row in rows:
+            if row[1] not in UP_AXES:
+                raise _row_error(kb.path, row[0], f"up must be one of {', '.join(UP_AXES)}, got {shown(row[1])}")
+        self._levels = levels.astype(np.int64)
         z_up = np.array([r[1] == "z" for r in rows], dtype=bool)
         # z-up half sizes (x, y, z) are (x, z, y) in the canonical frame (analogy.frames).
         self._halves = np.where(z_up[:, None], half[:, [0, 2, 1]], half)
@@ -574,37 +755,80 @@ class KnowledgeSource:
         return self._kb.get(int(self.ids[index]))
 
 
-def _rows_to_examples(rows) -> list[Example]:
-    """Examples from rows of ``_SELECT``: the numbers go through one float64 array."""
+def _example_id(value) -> int:
+    """``value`` as an int id (any size: one beyond SQLite's range names no example); BadValueError if not whole."""
+    if isinstance(value, (bool, float)) or not isinstance(value, (int, np.integer, str)):
+        raise BadValueError(f"an example id is a whole number, got {shown(value)}")
+    try:
+        return int(value)
+    except ValueError:
+        raise BadValueError(f"an example id is a whole number, got {shown(value)}") from None
+
+
+def _row_error(path, example_id, message: str) -> KnowledgeBaseError:
+    return KnowledgeBaseError(
+        f"{path}: example {example_id}: {message} (the file was changed by hand or by another program; "
+        f"fix the row or remove it: analogy kb remove --id {example_id} --kb {path})"
+    )
+
+
+def _numbers(rows, first: int, columns: list[str], path) -> np.ndarray:
+    """The numeric columns ``row[first:]`` of ``rows`` as one float64 array (NULL -> NaN).
+
+    KnowledgeBaseError naming the file, the example id (``row[0]``) and the
+    column for a value that is not a number (text or a blob written by hand).
+    """
+    try:
+        return np.array([row[first:] for row in rows], dtype=np.float64)
+    except (TypeError, ValueError):
+        pass
+    for row in rows:
+        for column, value in zip(columns, row[first:]):
+            if value is not None and (isinstance(value, (str, bytes)) or not isinstance(value, (int, float))):
+                raise _row_error(path, row[0], f"column {column} holds {shown(value)}, not a number")
+    raise KnowledgeBaseError(f"{path}: a row holds a value that is not a number")  # pragma: no cover
+
+
+_ARRAY_COLUMNS = [f"half_{a}" for a in _AXES] + [f"level_{f}" for f in FACES]
+_ROW_COLUMNS = _EXAMPLE_COLUMNS[2:-3] + [f"{op}.{c}" for op in OPERATIONS for c in _OP_COLUMNS]
+
+
+def _rows_to_examples(rows, path) -> list[Example]:
+    """Examples from rows of ``_SELECT``, each checked like :func:`check_example`; the numbers go through one array."""
     if not rows:
         return []
-    numbers = np.array([row[_N_TEXT:] for row in rows], dtype=np.float64)  # None -> NaN
+    numbers = _numbers(rows, _N_TEXT, _ROW_COLUMNS, path)
     center, half, levels, fractions = numbers[:, 0:3], numbers[:, 3:6], numbers[:, 6:12], numbers[:, 12:18]
     ops = numbers[:, 18:].reshape(len(rows), len(OPERATIONS), 6)
     present = ~np.isnan(ops[:, :, 0])
+    found = _first_numeric_problem(center, half, levels, fractions, ops[:, :, :3], ops[:, :, 3:], present)
+    if found:
+        raise _row_error(path, rows[found[0]][0], found[1])
     levels = levels.astype(np.int64)
     examples = []
     for i, row in enumerate(rows):
         operations = {
             op: Operation(ops[i, k, :3], ops[i, k, 3:]) if present[i, k] else None for k, op in enumerate(OPERATIONS)
         }
-        examples.append(
-            Example(
-                scene=row[1],
-                target=row[6],
-                center=center[i],
-                half_size=half[i],
-                levels=levels[i],
-                fractions=fractions[i],
-                operations=operations,
-                unit=row[4],
-                up=row[5],
-                scene_path=row[2],
-                scene_sha256=row[3],
-                contact_method=row[7],
-                origin=row[8],
-                origin_detail=row[9],
-                id=row[0],
-            )
+        example = Example(
+            scene=row[1],
+            target=row[6],
+            center=center[i],
+            half_size=half[i],
+            levels=levels[i],
+            fractions=fractions[i],
+            operations=operations,
+            unit=row[4],
+            up=row[5],
+            scene_path=row[2],
+            scene_sha256=row[3],
+            contact_method=row[7],
+            origin=row[8],
+            origin_detail=row[9],
+            id=row[0],
         )
+        problem = _string_problem(example)
+        if problem:
+            raise _row_error(path, row[0], problem)
+        examples.append(example)
     return examples

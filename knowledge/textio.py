@@ -34,15 +34,14 @@ unknown keys are errors.
 from __future__ import annotations
 
 import math
-import os
 import re
-import tempfile
 import tomllib
 from pathlib import Path
 
 import numpy as np
 
-from analogy.errors import KnowledgeBaseError
+from analogy import fileio
+from analogy.errors import KnowledgeBaseError, shown
 from analogy.examples import OPERATIONS, Example, Operation
 from analogy.frames import FACES
 
@@ -120,27 +119,27 @@ def dumps(examples) -> str:
 
 def _number(value, where: str) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise KnowledgeBaseError(f"{where}: expected a number, got {value!r}")
+        raise KnowledgeBaseError(f"{where}: expected a number, got {shown(value)}")
     if not math.isfinite(value):
-        raise KnowledgeBaseError(f"{where}: expected a finite number, got {value!r}")
+        raise KnowledgeBaseError(f"{where}: expected a finite number, got {shown(value)}")
     return float(value)
 
 
 def _vector3(value, where: str) -> np.ndarray:
     if not isinstance(value, list) or len(value) != 3:
-        raise KnowledgeBaseError(f"{where}: expected a list of 3 numbers, got {value!r}")
+        raise KnowledgeBaseError(f"{where}: expected a list of 3 numbers, got {shown(value)}")
     return np.array([_number(v, where) for v in value], dtype=np.float64)
 
 
 def _face_table(value, where: str, need_all: bool) -> dict:
     if not isinstance(value, dict):
-        raise KnowledgeBaseError(f"{where}: expected a table {{top = .., bottom = .., ...}}, got {value!r}")
+        raise KnowledgeBaseError(f"{where}: expected a table {{top = .., bottom = .., ...}}, got {shown(value)}")
     unknown = sorted(set(value) - set(FACES))
     if unknown:
-        raise KnowledgeBaseError(f"{where}: unknown face {unknown[0]!r}; faces are {', '.join(FACES)}")
+        raise KnowledgeBaseError(f"{where}: unknown face {shown(unknown[0])}; faces are {', '.join(FACES)}")
     missing = [f for f in FACES if f not in value]
     if need_all and missing:
-        raise KnowledgeBaseError(f"{where}: missing face {missing[0]!r}; give all of {', '.join(FACES)}")
+        raise KnowledgeBaseError(f"{where}: missing face {shown(missing[0])}; give all of {', '.join(FACES)}")
     return value
 
 
@@ -149,7 +148,7 @@ def _levels(value, where: str) -> np.ndarray:
     for face in FACES:
         level = table[face]
         if isinstance(level, bool) or not isinstance(level, int) or level not in (0, 1, 2):
-            raise KnowledgeBaseError(f"{where}.{face}: expected 0, 1 or 2, got {level!r}")
+            raise KnowledgeBaseError(f"{where}.{face}: expected 0, 1 or 2, got {shown(level)}")
     return np.array([table[f] for f in FACES], dtype=np.int64)
 
 
@@ -160,17 +159,17 @@ def _fractions(value, where: str) -> np.ndarray:
         if face in table:
             out[i] = _number(table[face], f"{where}.{face}")
             if not 0.0 <= out[i] <= 1.0:
-                raise KnowledgeBaseError(f"{where}.{face}: expected a fraction in [0, 1], got {table[face]!r}")
+                raise KnowledgeBaseError(f"{where}.{face}: expected a fraction in [0, 1], got {shown(table[face])}")
     return out
 
 
 def _operation(value, where: str) -> Operation:
     if not isinstance(value, dict):
-        raise KnowledgeBaseError(f"{where}: expected a table with point and vector, got {value!r}")
+        raise KnowledgeBaseError(f"{where}: expected a table with point and vector, got {shown(value)}")
     keys = set(value)
     if keys != {"point", "vector"}:
         extra = sorted(keys - {"point", "vector"})
-        detail = f"unknown key {extra[0]!r}" if extra else f"missing {' and '.join(sorted({'point', 'vector'} - keys))}"
+        detail = f"unknown key {shown(extra[0])}" if extra else f"missing {' and '.join(sorted({'point', 'vector'} - keys))}"
         raise KnowledgeBaseError(f"{where}: {detail}; an operation has exactly point and vector")
     return Operation(point=_vector3(value["point"], f"{where}.point"), vector=_vector3(value["vector"], f"{where}.vector"))
 
@@ -178,20 +177,20 @@ def _operation(value, where: str) -> Operation:
 def _string(table: dict, key: str, where: str) -> str:
     value = table.get(key, _DEFAULTS.get(key))
     if not isinstance(value, str):
-        raise KnowledgeBaseError(f"{where}: key {key!r}: expected a string, got {value!r}")
+        raise KnowledgeBaseError(f"{where}: key {key!r}: expected a string, got {shown(value)}")
     return value
 
 
 def example_from_table(table, where: str) -> Example:
     """One Example from a parsed ``[[example]]`` table; KnowledgeBaseError starting with ``where``."""
     if not isinstance(table, dict):
-        raise KnowledgeBaseError(f"{where}: expected a table, got {table!r}")
+        raise KnowledgeBaseError(f"{where}: expected a table, got {shown(table)}")
     unknown = [k for k in table if k not in _KEYS]
     if unknown:
-        raise KnowledgeBaseError(f"{where}: unknown key {unknown[0]!r}; keys are {', '.join(_KEYS)}")
+        raise KnowledgeBaseError(f"{where}: unknown key {shown(unknown[0])}; keys are {', '.join(_KEYS)}")
     missing = [k for k in _REQUIRED if k not in table]
     if missing:
-        raise KnowledgeBaseError(f"{where}: missing key {missing[0]!r}")
+        raise KnowledgeBaseError(f"{where}: missing key {shown(missing[0])}")
     example = Example(
         scene=_string(table, "scene", where),
         target=_string(table, "target", where),
@@ -221,7 +220,7 @@ def loads(text: str, path=None) -> list[Example]:
         raise KnowledgeBaseError(f"{name}: not valid TOML: {exc}") from None
     extra = [k for k in data if k != "example"]
     if extra:
-        raise KnowledgeBaseError(f"{name}: unknown top-level key {extra[0]!r}; examples go in [[example]] tables")
+        raise KnowledgeBaseError(f"{name}: unknown top-level key {shown(extra[0])}; examples go in [[example]] tables")
     tables = data.get("example", [])
     if not isinstance(tables, list):
         raise KnowledgeBaseError(f"{name}: 'example' must be an array of tables, written [[example]]")
@@ -238,37 +237,40 @@ def loads(text: str, path=None) -> list[Example]:
 # -- files ----------------------------------------------------------------------------------------
 
 
-def write_text_atomic(path: Path, text: str) -> None:
-    """Write ``text`` (UTF-8) to ``path`` through a temp file and os.replace: never a half file."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as f:
-            f.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+def write_text_atomic(path, text: str) -> None:
+    """Write ``text`` (UTF-8) to ``path`` whole or not at all: :func:`analogy.fileio.write_text_atomic`."""
+    fileio.write_text_atomic(path, text)
 
 
 def export_file(kb: KnowledgeBase, path) -> int:
-    """Write every example of ``kb`` (id order) as TOML to ``path``; returns how many."""
-    path = Path(path)
-    if not path.parent.is_dir():
-        raise KnowledgeBaseError(f"cannot write {path}: folder {path.parent} does not exist")
+    """Write every example of ``kb`` (id order) as TOML to ``path``, or to standard output for ``-``; how many.
+
+    OutputFileError naming the file for a folder, a missing folder, a full disk or a full standard output.
+    """
     examples = kb.examples()
-    write_text_atomic(path, dumps(examples))
+    text = dumps(examples)
+    if str(path) == "-":
+        fileio.write_stdout(text)
+    else:
+        fileio.write_text_atomic(path, text)
     return len(examples)
 
 
+def _read_error(path, message: str) -> KnowledgeBaseError:
+    return KnowledgeBaseError(f"no such file: {path}" if message == "no such file" else f"cannot read {path}: {message}")
+
+
 def read_file(path) -> list[Example]:
-    """The examples of the TOML file ``path``; KnowledgeBaseError naming it on any problem."""
+    """The examples of the TOML file ``path`` (a regular file); KnowledgeBaseError naming it on any problem."""
     path = Path(path)
+    data = fileio.read_regular(path, _read_error)
     try:
-        text = path.read_bytes().decode("utf-8-sig")
-    except FileNotFoundError:
-        raise KnowledgeBaseError(f"no such file: {path}") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise KnowledgeBaseError(f"cannot read {path}: {exc}") from None
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        line = data.count(b"\n", 0, exc.start) + 1
+        raise KnowledgeBaseError(
+            f"cannot read {path}: line {line}: undecodable byte 0x{data[exc.start]:02x} (UTF-8 expected)"
+        ) from None
     return loads(text, path)
 
 

@@ -186,7 +186,9 @@ class Evaluation:
 
     def to_json(self, timings: bool = True) -> str:
         """:meth:`to_dict` as indented JSON text, ending in a newline."""
-        return json.dumps(self.to_dict(timings), indent=2) + "\n"
+        from analogy.fileio import json_text
+
+        return json_text(self.to_dict(timings))
 
     def title(self) -> str:
         """One line: mode, what was done, operations."""

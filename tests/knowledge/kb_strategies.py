@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 from hypothesis import strategies as st
 
+from analogy.constants import TOL
 from analogy.examples import OPERATIONS, ORIGINS, Example, Operation
 
 CONTACT_METHODS = ("legacy", "exact")
@@ -64,11 +65,15 @@ texts = st.text(
     ),
     max_size=20,
 )
-finite = st.floats(allow_nan=False, allow_infinity=False)
+#: Any float the store keeps as a coordinate: within TOL.max_coordinate, subnormals and -0.0 included.
+finite = st.floats(min_value=-TOL.max_coordinate, max_value=TOL.max_coordinate)
 vec3 = st.lists(finite, min_size=3, max_size=3)
-half3 = st.lists(st.floats(min_value=0.0, max_value=1e300), min_size=3, max_size=3)
+#: A usable force direction: its largest component at least TOL.min_vector.
+direction3 = vec3.filter(lambda v: max(abs(c) for c in v) >= TOL.min_vector)
+#: Half sizes of a box with volume (the store refuses boxes flatter than TOL.flat_ratio).
+half3 = st.lists(st.floats(min_value=1e-3, max_value=1e3), min_size=3, max_size=3)
 fraction = st.one_of(st.just(float("nan")), st.floats(min_value=0.0, max_value=1.0))
-operation = st.one_of(st.none(), st.builds(Operation, point=vec3, vector=vec3))
+operation = st.one_of(st.none(), st.builds(Operation, point=vec3, vector=direction3))
 
 
 @st.composite

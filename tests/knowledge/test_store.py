@@ -147,9 +147,18 @@ def test_newer_schema_is_refused(tmp_path):
 def test_migrating_an_empty_file(tmp_path):
     path = tmp_path / "empty.db"
     path.write_bytes(b"")
-    with KnowledgeBase.open(path, create=False) as kb:
+    with KnowledgeBase.open(path) as kb:
         assert kb.add(make_example()) == 1
     assert raw(path).execute("PRAGMA user_version").fetchone()[0] == SCHEMA_VERSION
+
+
+def test_reading_an_empty_file_is_an_error_and_writes_nothing(tmp_path):
+    # Issue 10, 8: a 0-byte file given to a read command was silently given a schema.
+    path = tmp_path / "empty.db"
+    path.write_bytes(b"")
+    with pytest.raises(KnowledgeBaseError, match=r"empty\.db is empty \(0 bytes\), not a knowledge base"):
+        KnowledgeBase.open(path, create=False)
+    assert path.read_bytes() == b"" and sorted(p.name for p in tmp_path.iterdir()) == ["empty.db"]
 
 
 def test_a_second_migration_is_one_more_entry(tmp_path, monkeypatch):

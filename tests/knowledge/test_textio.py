@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from analogy.errors import KnowledgeBaseError
+from analogy.errors import KnowledgeBaseError, OutputFileError
 from analogy.examples import OPERATIONS
 from knowledge.store import KnowledgeBase
 from knowledge.textio import dumps, export_file, import_file, loads, toml_float, toml_string
@@ -201,5 +201,5 @@ def test_export_writes_whole_files(kb, tmp_path):
     path = tmp_path / "out.toml"
     assert export_file(kb, path) == 3
     assert [p.name for p in tmp_path.iterdir() if p.suffix != ".db" and "kb.db" not in p.name] == ["out.toml"]
-    with pytest.raises(KnowledgeBaseError, match="does not exist"):
+    with pytest.raises(OutputFileError, match="does not exist"):
         export_file(kb, tmp_path / "no" / "out.toml")
