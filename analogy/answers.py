@@ -110,6 +110,13 @@ def is_none(text: str) -> bool:
     return text.strip().lower() in ("none", "n/a", "-", "skip")
 
 
+def _answers_error(path, message: str) -> AnswersFileError:
+    reason = message[len("cannot read: "):] if message.startswith("cannot read: ") else message
+    if reason.startswith(("is ", "no such")):
+        reason = ("it " if reason.startswith("is ") else "") + reason
+    return AnswersFileError(path, f"cannot read the answers file: {reason}")
+
+
 def read_answers(path) -> list[str]:
     """The answers of a teach ``--answers`` file: one per line, lines starting with ``#`` left out.
 
@@ -117,7 +124,7 @@ def read_answers(path) -> list[str]:
     ``<(printf ...)`` is fine); AnswersFileError names the file, and the line
     of an undecodable byte.
     """
-    data = read_regular(path, AnswersFileError, max_bytes=LIMITS.answers_bytes, allow_pipe=True)
+    data = read_regular(path, _answers_error, max_bytes=LIMITS.answers_bytes, allow_pipe=True)
     if data.startswith(b"\xef\xbb\xbf"):
         data = data[3:]
     try:
@@ -125,6 +132,6 @@ def read_answers(path) -> list[str]:
     except UnicodeDecodeError as exc:
         line = data.count(b"\n", 0, exc.start) + 1
         raise AnswersFileError(
-            path, f"not a text file: undecodable byte 0x{data[exc.start]:02x} (UTF-8 expected)", line
+            path, f"the answers file is not text: undecodable byte 0x{data[exc.start]:02x} (UTF-8 expected)", line
         ) from None
     return [line for line in text.splitlines() if not line.lstrip().startswith("#")]

@@ -26,9 +26,12 @@ def shown(value, limit: int | None = None) -> str:
     A long string keeps its start and says how long it was: ``'aaaa...' (5000000 characters)``.
     """
     limit = LIMITS.echo_chars if limit is None else limit
-    if isinstance(value, (str, bytes)) and len(value) > limit:
+    if isinstance(value, (str, bytes)) and (len(value) > limit or len(repr(value)) > limit + 3):
         unit = "characters" if isinstance(value, str) else "bytes"
-        return f"{value[:limit]!r}... ({len(value)} {unit})"
+        prefix = value[:limit]
+        while len(repr(prefix)) > limit + 2:  # escapes (\x00) make the repr longer than the value
+            prefix = prefix[: len(prefix) // 2]
+        return f"{prefix!r}... ({len(value)} {unit})"
     text = repr(value)
     return text if len(text) <= limit else f"{text[:limit]}... ({len(text)} characters)"
 

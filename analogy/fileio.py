@@ -110,7 +110,7 @@ def _check_output_path(path: Path) -> os.stat_result | None:
     """The stat of an existing ``path`` (None if new); OutputFileError for a folder or a missing folder."""
     try:
         st = path.stat()
-    except FileNotFoundError:
+    except (FileNotFoundError, NotADirectoryError):
         st = None
     except OSError as exc:
         raise OutputFileError(path, f"cannot write: {exc.strerror or exc}") from None
@@ -220,7 +220,7 @@ def write_stdout(text: str) -> None:
         raise
     except OSError as exc:
         _discard_stdout()
-        raise OutputFileError("<standard output>", f"cannot write: {exc.strerror or exc}") from None
+        raise OutputFileError("standard output", f"cannot write: {exc.strerror or exc}") from None
 
 
 def _discard_stdout() -> None:

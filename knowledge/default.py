@@ -125,8 +125,14 @@ def ensure_default_kb(path=None, examples_dir=None) -> Path:
         return path
     if not files:
         log.warning("no example files (*.toml) in %s: the default knowledge base is empty", examples_dir)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    return build_kb(path, files, digest)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        return build_kb(path, files, digest)
+    except OSError as exc:
+        raise KnowledgeBaseError(
+            f"cannot build the default knowledge base at {path}: {exc.strerror or exc}; give --kb FILE, "
+            "or set XDG_CACHE_HOME to a folder you may write"
+        ) from None
 
 
 def example_file_name(example) -> str:

@@ -2,14 +2,18 @@
 
 from __future__ import annotations
 
+import dataclasses
+import os
+
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from analogy.answers import is_none, parse_point, parse_vector
+from analogy import answers
+from analogy.answers import is_none, parse_point, parse_vector, read_answers
 from analogy.boxes import Box
-from analogy.errors import BadValueError
+from analogy.errors import AnswersFileError, BadValueError
 from analogy.frames import FACE_INDEX, FACES, scene_normals
 
 # A target box in the scene frame: x in [0, 20], y in [0, 40], z in [0, 60].
@@ -183,3 +187,128 @@ def test_face_vector_is_a_fresh_array():
                                             ("skip", True), ("top", False), ("", False), ("no", False)])
 def test_is_none(text, expected):
     assert is_none(text) is expected
+
+
+# ------------------------------------------------------------------ issue 10: hostile and careless input
+
+
+@pytest.mark.parametrize("text", ["1e307 0 0", "0, -2e9, 0", "0 0 1000000000.5"])
+def test_points_beyond_the_documented_magnitude_are_refused(text):
+    # Issue 10, 1: a coordinate near 1e307 was accepted.
+    with pytest.raises(BadValueError, match=r"beyond 1e\+09 in magnitude"):
+        parse_point(text, BOX, "y")
+
+
+@pytest.mark.parametrize(
+    "text, phrase",
+    [
+        ("1e308, 1e308, 0", "beyond 1e+09 in magnitude"),  # overflows when normalised
+        ("1e-320, 0, 0", "too short to give a direction"),  # underflows when normalised
+        ("1e-7 0 0", "at least 1e-06"),
+        ("0 0 2e9", "beyond 1e+09"),
+    ],
+)
+def test_vectors_that_overflow_or_underflow_when_normalised_are_refused(text, phrase):
+    # Issue 10, 10: such vectors were saved and later printed Infinity or zero vectors.
+    with pytest.raises(BadValueError) as info:
+        parse_vector(text, "y")
+    assert phrase in str(info.value)
+
+
+def test_usable_small_and_large_vectors_pass_and_normalise():
+    for text in ("1e-6 0 0", "1e9 -1e9 1", "0 3e-6 -1e-300"):
+        vector = parse_vector(text, "y")
+        unit = vector / np.linalg.norm(vector)
+        assert np.all(np.isfinite(unit)) and np.linalg.norm(unit) == pytest.approx(1.0)
+
+
+def test_long_answers_are_echoed_cut():
+    with pytest.raises(BadValueError) as info:
+        parse_point("x" * 1_000_000, BOX, "y")
+    assert len(str(info.value)) < 300
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.one_of(
+    st.text(max_size=40),
+    st.lists(st.sampled_from([*"0123456789.,-+e xyzEnaif\t", *FACES, "-", "1e308", "0.5"]), max_size=8).map("".join),
+    st.lists(st.one_of(st.floats(), st.sampled_from(["1e308", "1e-320", "-0"])), max_size=4).map(
+        lambda xs: ", ".join(map(str, xs))),
+))
+def test_fuzz_any_answer_parses_or_raises_a_bad_value_error(text):
+    # Issue 10: any answer is a finite point / usable vector, or BadValueError, never anything else.
+    for up in ("y", "z"):
+        try:
+            point = parse_point(text, BOX, up)
+            assert point.shape == (3,) and np.all(np.abs(point) <= 1e9)
+        except BadValueError:
+            pass
+        try:
+            vector = parse_vector(text, up)
+            assert np.all(np.isfinite(vector / np.linalg.norm(vector)))
+        except BadValueError:
+            pass
+
+
+# -- answers files
+
+
+def test_read_answers_skips_comments_and_a_bom(tmp_path):
+    path = tmp_path / "a.answers"
+    path.write_bytes(b"\xef\xbb\xbf# comment\nObject.3\n  # indented comment\ntop\n\n")
+    assert read_answers(path) == ["Object.3", "top", ""]
+
+
+def test_a_binary_answers_file_is_an_answers_file_error_naming_the_line(tmp_path):
+    # Issue 10, 9: a binary --answers file gave UnicodeDecodeError.
+    path = tmp_path / "binary.answers"
+    path.write_bytes(b"top\n-y\n\x7fELF\x02\x01\x01\x00\xd0\xff\n")
+    with pytest.raises(AnswersFileError, match=r"binary\.answers:3: the answers file is not text: undecodable byte 0xd0"):
+        read_answers(path)
+
+
+@pytest.mark.parametrize(
+    "make, phrase",
+    [
+        (lambda tmp: tmp / "absent", "cannot read the answers file: no such file"),
+        (lambda tmp: tmp, "cannot read the answers file: it is a folder"),
+        (lambda tmp: "/dev/zero", "cannot read the answers file: it is a character device"),
+    ],
+)
+def test_answers_files_that_cannot_be_read(tmp_path, make, phrase):
+    with pytest.raises(AnswersFileError, match=phrase):
+        read_answers(make(tmp_path))
+
+
+def test_a_huge_answers_file_is_refused(tmp_path, monkeypatch):
+    monkeypatch.setattr(answers, "LIMITS", dataclasses.replace(answers.LIMITS, answers_bytes=10))
+    path = tmp_path / "big.answers"
+    path.write_text("top\n" * 3)
+    with pytest.raises(AnswersFileError, match="larger than 10 bytes"):
+        read_answers(path)
+
+
+def test_answers_may_come_from_a_pipe(tmp_path):
+    fifo = tmp_path / "pipe"
+    os.mkfifo(fifo)
+    assert read_answers(fifo) == []  # no writer: empty, not a hang
+    read_fd, write_fd = os.pipe()
+    os.write(write_fd, b"top\n-y\n")
+    os.close(write_fd)
+    try:
+        assert read_answers(f"/dev/fd/{read_fd}") == ["top", "-y"]
+    finally:
+        os.close(read_fd)
+
+
+@settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(data=st.binary(max_size=200))
+def test_fuzz_any_answers_file_reads_or_raises_an_answers_file_error(tmp_path, data):
+    path = tmp_path / "fuzz.answers"
+    path.write_bytes(data)
+    try:
+        lines = read_answers(path)
+    except AnswersFileError as exc:
+        assert str(path) in str(exc)
+    else:
+        assert all(isinstance(line, str) for line in lines)

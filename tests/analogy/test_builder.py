@@ -170,6 +170,9 @@ BAD = {
     "text number": ("max = [10, 10, 10]", 'max = [10, "10", 10]', "'max'"),
     "nan": ("max = [10, 10, 10]", "max = [10, nan, 10]", "'max'"),
     "infinite": ("max = [10, 10, 10]", "max = [10, inf, 10]", "'max'"),
+    # Issue 10, 1: coordinates beyond the documented magnitude, in task files too.
+    "huge coordinate": ("max = [10, 10, 10]", "max = [10, 1e307, 10]", "'max': a coordinate of 1e+307 is beyond 1e+09"),
+    "huge size": ('min = [0, 0, 0]\nmax = [10, 10, 10]', "center = [0, 0, 0]\nsize = [1, 2e9, 1]", "'size'"),
     "boolean": ("max = [10, 10, 10]", "max = [10, true, 10]", "'max'"),
     "empty box": ("max = [10, 10, 10]", "max = [10, 0, 10]", "'max'"),
     "both forms": ("max = [10, 10, 10]", "max = [10, 10, 10]\ncenter = [1, 1, 1]", "not both"),

@@ -7,11 +7,17 @@ phrase that says what is wrong.
 
 from __future__ import annotations
 
+import dataclasses
 import logging
+import os
+from unittest import mock
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
+from analogy import objfile
 from analogy.errors import AnalogyError, SceneFileError
 from analogy.objfile import read_mtl, read_obj
 from analogy.scene import load_scene
@@ -395,3 +401,200 @@ def test_read_obj_on_unreadable_path_is_a_scene_file_error(tmp_path):
     with pytest.raises(SceneFileError) as info:
         read_obj(tmp_path)  # a directory
     assert str(tmp_path) in str(info.value) and "cannot read" in str(info.value)
+
+
+# ------------------------------------------------------------------ issue 10: hostile and careless input
+
+
+@pytest.mark.parametrize("bad", ["v 1e307 0 0", "v 0 -2e9 0", "v 0 0 1000000000.5"])
+def test_coordinates_beyond_the_documented_magnitude_are_refused(tmp_path, bad):
+    # Issue 10, 1: coordinates near 1e307 overflowed sizes to infinity and physics failed.
+    text = CUBE + "\no Other\n" + bad + "\n" + "\n".join(cube_lines(None, 9)) + "\n"
+    assert_scene_error(write(tmp_path, text), line_of(text, bad), "beyond 1e+09 in magnitude", "TOL.max_coordinate")
+
+
+def test_a_coordinate_at_the_documented_magnitude_is_accepted(tmp_path):
+    text = "o Big\n" + "\n".join(f"v {x * 1e9} {y * 1e9} {z * 1e9}" for x, y, z in CUBE_VERTICES)
+    text += "\n" + "\n".join(cube_lines("B")[9:]) + "\n"
+    (obj,) = read_obj(write(tmp_path, text))
+    assert obj.vertices.max() == 1e9
+
+
+def test_a_long_malformed_line_is_echoed_cut(tmp_path):
+    # Issue 10, 16: error lines stay short whatever the input.
+    bad = "v 1 2 " + "x" * 1_000_000
+    text = CUBE + "\n" + bad + "\n"
+    exc = assert_scene_error(write(tmp_path, text), line_of(text, bad), "not numbers", "characters)")
+    assert len(str(exc)) < 500
+
+
+@pytest.fixture
+def scene_folder(tmp_path):
+    """A scene folder with a sub-folder and a file outside both."""
+    (tmp_path / "scenes" / "materials").mkdir(parents=True)
+    (tmp_path / "secret.mtl").write_text("newmtl Red\nKd 1 0 0\n")
+    return tmp_path / "scenes"
+
+
+def _mtl_scene(folder, library):
+    lines = [f"mtllib {library}"] + cube_lines("Object.1", 1, material="Red")
+    return write(folder, "\n".join(lines) + "\n")
+
+
+@pytest.mark.parametrize("library", ["../secret.mtl", "../../x.mtl", "/etc/shadow", "/dev/zero", "materials/../../secret.mtl"])
+def test_material_libraries_outside_the_scene_folder_are_ignored(scene_folder, caplog, library):
+    # Issue 10, 2: mtllib /etc/shadow or ../../x was read silently, /dev/zero until memory ran out.
+    path = _mtl_scene(scene_folder, library)
+    with caplog.at_level(logging.WARNING, logger="analogy.objfile"):
+        (obj,) = load_scene(path).objects
+    assert obj.color is None and obj.material == "Red"
+    assert f"{path}:1: material file {library!r} ignored" in caplog.text
+    assert "scene's folder" in caplog.text
+
+
+def test_a_link_out_of_the_scene_folder_is_ignored(scene_folder, caplog):
+    (scene_folder / "link.mtl").symlink_to(scene_folder.parent / "secret.mtl")
+    with caplog.at_level(logging.WARNING, logger="analogy.objfile"):
+        (obj,) = read_obj(_mtl_scene(scene_folder, "link.mtl"))
+    assert obj.color is None and "ignored" in caplog.text
+
+
+def test_material_libraries_in_the_scene_folder_or_below_are_read(scene_folder):
+    (scene_folder / "materials" / "m.mtl").write_text("newmtl Red\nKd 1 0 0\n")
+    (obj,) = read_obj(_mtl_scene(scene_folder, "materials/m.mtl"))
+    assert obj.color == (1.0, 0.0, 0.0)
+    absolute = (scene_folder / "materials" / "m.mtl").resolve()
+    (obj,) = read_obj(_mtl_scene(scene_folder, str(absolute)))
+    assert obj.color == (1.0, 0.0, 0.0)
+
+
+def test_a_fifo_material_library_is_ignored_without_hanging(scene_folder, caplog):
+    # Issue 10, 2: an mtllib naming a FIFO hung forever.
+    os.mkfifo(scene_folder / "pipe.mtl")
+    with caplog.at_level(logging.WARNING, logger="analogy.objfile"):
+        (obj,) = read_obj(_mtl_scene(scene_folder, "pipe.mtl"))
+    assert obj.color is None and "is a pipe (FIFO), not a regular file" in caplog.text
+
+
+def test_an_oversized_material_library_is_ignored(scene_folder, caplog, monkeypatch):
+    monkeypatch.setattr(objfile, "LIMITS", dataclasses.replace(objfile.LIMITS, mtl_bytes=100))
+    (scene_folder / "big.mtl").write_text("newmtl Red\nKd 1 0 0\n" + "# padding\n" * 20)
+    with caplog.at_level(logging.WARNING, logger="analogy.objfile"):
+        (obj,) = read_obj(_mtl_scene(scene_folder, "big.mtl"))
+    assert obj.color is None and "larger than 100 bytes" in caplog.text
+
+
+def test_read_obj_refuses_a_fifo_without_hanging(tmp_path):
+    os.mkfifo(tmp_path / "pipe.obj")
+    assert_file_error(SceneFileError, lambda: read_obj(tmp_path / "pipe.obj"), tmp_path / "pipe.obj", None,
+                      "is a pipe (FIFO), not a regular file")
+
+
+# -- the bulk pass reads exactly what the line rules read
+
+
+def line_by_line(path):
+    """read_obj with the bulk pass switched off: every block read by the line rules (the reader before the bulk pass)."""
+    with mock.patch.object(objfile._Reader, "_read_bulk", lambda self, block, first_line: False):
+        return read_obj(path)
+
+
+def outcome(read, path):
+    """Everything read_obj returns, exactly (bytes of the arrays), or the error it raises."""
+    try:
+        objects = read(path)
+    except SceneFileError as exc:
+        return ("error", str(exc), exc.line)
+    return [(o.name, o.line, o.material, o.color, o.vertices.tobytes(), o.faces.tobytes(), o.faces.dtype.str)
+            for o in objects]
+
+
+@st.composite
+def obj_texts(draw):
+    """OBJ text that is mostly valid: vertices, faces in every corner form, polygons, objects, materials, noise."""
+    lines, n_vertices, names = [], 0, iter(range(10_000))
+    for _ in range(draw(st.integers(1, 60))):
+        kind = draw(st.sampled_from(["v", "v", "v", "f", "f", "f", "f", "o", "g", "usemtl", "other", "bad"]))
+        if kind == "v" or n_vertices < 3:
+            count = draw(st.sampled_from([3, 3, 3, 4, 6]))
+            numbers = draw(st.lists(st.floats(-1e3, 1e3, allow_subnormal=True), min_size=count, max_size=count))
+            lines.append(draw(st.sampled_from(["v ", "v\t", "v  "])) + " ".join(repr(x) for x in numbers))
+            n_vertices += 1
+        elif kind == "f":
+            corners = draw(st.lists(st.integers(1, n_vertices), min_size=3, max_size=6))
+            form = draw(st.sampled_from(["{}", "{}/1", "{}//2", "{}/3/4", "-"]))
+            tokens = [str(c - n_vertices - 1) if form == "-" else form.format(c) for c in corners]
+            lines.append("f " + draw(st.sampled_from([" ", "\t"])).join(tokens))
+        elif kind in ("o", "g"):
+            lines.append(f"{kind} N{next(names)}")
+        elif kind == "usemtl":
+            lines.append(draw(st.sampled_from(["usemtl Red", "usemtl Blue", "usemtl"])))
+        elif kind == "other":
+            lines.append(draw(st.sampled_from(["# c", "", "  ", "vt 1 2", "vn 0 0 1", "s off", "l 1 2", "xyz 1", "  # x"])))
+        else:
+            lines.append(draw(st.sampled_from(["v 1 2", "f 1 2", "f 0 1 2", "v 1_0 2 3", "  v 1 2 3", "v 1 2 x",
+                                               "f 1/ 2/ 3/", "f +1 2 3", "v 1e999 0 0", "v 1e300 0 0", "o", "f 99 1 2"])))
+    separator = draw(st.sampled_from(["\n", "\r\n", "\r"]))
+    return separator.join(lines) + draw(st.sampled_from(["", separator]))
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(text=obj_texts(), block=st.sampled_from([objfile.BLOCK_BYTES, 1, 40, 300]))
+def test_bulk_and_line_by_line_reading_agree(tmp_path, text, block):
+    # Issue 10, 15: the bulk pass must give the same objects, or the same error with its line.
+    path = write(tmp_path, text)
+    with mock.patch.object(objfile, "BLOCK_BYTES", block):
+        bulk = outcome(read_obj, path)
+    assert bulk == outcome(line_by_line, path)
+
+
+def test_the_bulk_pass_handles_large_regular_files(tmp_path):
+    lines, first = [], 1
+    for k in range(300):
+        lines += cube_lines(f"Box.{k}", first, offset=(2.0 * k, 0.5 * k, 0), material="Red" if k % 2 else None)
+        first += 8
+    text = "\n".join(lines) + "\n"
+    path = write(tmp_path, text)
+    calls = []
+    real = objfile._Reader._read_bulk
+
+    def counting(self, block, first_line):
+        calls.append(real(self, block, first_line))
+        return calls[-1]
+
+    with mock.patch.object(objfile, "BLOCK_BYTES", 4096), mock.patch.object(objfile._Reader, "_read_bulk", counting):
+        bulk = outcome(read_obj, path)
+    assert len(calls) > 10 and all(calls)  # many blocks, none needed the line rules
+    assert bulk == outcome(line_by_line, path)
+    assert len(bulk) == 300
+
+
+@settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(data=st.one_of(
+    st.binary(max_size=300),
+    st.text(alphabet=st.sampled_from(list("vfog /-+.0123456789e#\n\r\t\x0cn\u00e9x")), max_size=300),
+))
+def test_fuzz_any_input_loads_or_raises_a_scene_file_error(tmp_path, data):
+    # Issue 10: any input either loads or raises the package's own error, never anything else.
+    path = write(tmp_path, data)
+    try:
+        load_scene(path)
+    except SceneFileError as exc:
+        assert str(path) in str(exc) and len(str(exc)) < 1000
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.lists(st.tuples(st.integers(0, 60), st.integers(0, 60), st.integers(0, 60)), max_size=30),
+       st.sampled_from([0, 5000]))
+def test_compacting_an_object_equals_np_unique(faces, shift):
+    # The linear-time compaction of each object's vertices gives what np.unique(return_inverse) gave.
+    faces = np.array(faces, dtype=np.int64).reshape(-1, 3) + shift
+    vertices = np.arange(3 * (61 + shift), dtype=np.float64).reshape(-1, 3)
+    if shift:
+        faces[:1] = 0  # one far vertex: the sparse path
+    own, renumbered = objfile._compacted(vertices, faces)
+    used, inverse = np.unique(faces.ravel(), return_inverse=True)
+    expected_vertices = vertices[used] if len(faces) else np.zeros((0, 3))
+    np.testing.assert_array_equal(own, expected_vertices)
+    np.testing.assert_array_equal(renumbered, inverse.reshape(-1, 3))
+    assert renumbered.dtype == np.int64

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import hashlib
 import logging
+import os
 import re
 
 import numpy as np
@@ -231,3 +232,44 @@ def test_reference_scene_colours_come_from_their_mtl(reference):
     assert scene.object("Object.1").color == pytest.approx((0.129412, 0.733333, 0.298039))
     assert scene.object("Object.2").color == pytest.approx((0.0, 0.627451, 0.909804))
     np.testing.assert_allclose(scene.object("Object.2").box.size, [39.998002, 40.0, 39.998001], atol=1e-5)
+
+
+# ------------------------------------------------------------------ issue 10: hostile and careless input
+
+
+@pytest.mark.parametrize("suffix", ["stl", "ply"])
+def test_trimesh_formats_refuse_coordinates_beyond_the_documented_magnitude(tmp_path, suffix):
+    # Issue 10, 1: the magnitude limit holds for every loader, not only OBJ.
+    path = tmp_path / f"huge.{suffix}"
+    box_mesh((4e10, 4e10, 4e10)).export(path)
+    with pytest.raises(SceneFileError, match=r"huge\.\w+: object .* has a coordinate of magnitude 2e\+10, beyond 1e\+09"):
+        load_scene(path)
+
+
+@pytest.mark.parametrize(
+    "make, phrase",
+    [
+        (lambda tmp: tmp, "is a folder, not a regular file"),
+        (lambda tmp: (os.mkfifo(tmp / "pipe.obj"), tmp / "pipe.obj")[1], "is a pipe (FIFO), not a regular file"),
+        (lambda tmp: "/dev/null", "is a character device, not a regular file"),
+        (lambda tmp: tmp / "absent.obj", "no such file"),
+    ],
+)
+def test_a_scene_that_is_not_a_file_says_what_it_is(tmp_path, make, phrase):
+    # Issue 10, 14: a directory, a FIFO or /dev/stdin given as the scene was "no such file".
+    path = make(tmp_path)
+    with pytest.raises(SceneFileError) as info:
+        load_scene(path)
+    assert str(info.value).startswith(f"{path}: {phrase}")
+
+
+def test_standard_input_as_the_scene_is_named_so():
+    with pytest.raises(SceneFileError, match=r"^/dev/stdin: is standard input, "):
+        load_scene("/dev/stdin")
+
+
+def test_file_sha256_reads_in_pieces_and_matches_hashlib(tmp_path):
+    path = tmp_path / "blob"
+    data = bytes(range(256)) * 10_000
+    path.write_bytes(data)
+    assert file_sha256(path) == hashlib.sha256(data).hexdigest()

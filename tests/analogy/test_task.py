@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from analogy.errors import TaskFileError
 from analogy.scene import load_scene
@@ -238,3 +241,53 @@ def test_unknown_schema_keys_are_kept_quiet_but_logged(tmp_path, caplog):
         task = load_task(path)
     assert task.target is None
     assert "[task] targte is not a key" in caplog.text
+
+
+# ------------------------------------------------------------------ issue 10: hostile and careless input
+
+
+def test_a_fifo_task_file_is_refused_without_hanging(tmp_path):
+    # Issue 10, 14: a FIFO where a file belongs blocked forever; it is refused saying what it is.
+    path = tmp_path / "pipe.toml"
+    os.mkfifo(path)
+    assert_task_error(path, None, "cannot read the task file: it is a pipe (FIFO), not a regular file")
+
+
+def test_a_device_task_file_is_refused(tmp_path):
+    assert_task_error(Path("/dev/zero"), None, "cannot read the task file: it is a character device")
+
+
+def test_long_values_are_echoed_cut(tmp_path):
+    # Issue 10, 16: a 5 MB name in a task file gives a short error line.
+    path = write(tmp_path, f'[task]\nexpose = ["{"q" * 200_000}"]\n')
+    exc = assert_task_error(path, None, "is not a face", "(200000 characters)")
+    assert len(str(exc)) < 500
+    task = load_task(write(tmp_path, f'[task]\ntarget = "{"t" * 200_000}"\n', "t.toml"))
+    exc = assert_task_error(task.path, None, "which is not in", call=lambda: check_task(task, NAMES))
+    assert len(str(exc)) < 500
+
+
+_TOML_PIECES = st.sampled_from([
+    "[scene]\n", "[task]\n", "[physics]\n", "[[build.object]]\n", "[scene", "]\n", "\n", "#c\n",
+    'file = "x.obj"\n', "file = 3\n", 'unit = "cm"\n', 'unit = "ft"\n', 'up = "z"\n', "up = 1\n",
+    'static = ["Object.1"]\n', "static = [1, 2]\n", 'static = "Object.2"\n', 'target = "Object.3"\n',
+    "target = 1.5\n", 'expose = ["left"]\n', 'expose = ["nope"]\n', "expose = {}\n", 'expose_mode = "all"\n',
+    'still = ["Object.4"]\n', "still = [[]]\n", "scene = 1\n", "task = []\n", "x = nan\n", "y = inf\n",
+    "z = 1e400\n", 'k = "\\u0000"\n', "'q' = 1\n", '"', "=", "[", "é", "\x00", "\ud7ff",
+])
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(st.one_of(st.lists(_TOML_PIECES, max_size=12).map("".join), st.text(max_size=80), st.binary(max_size=80)))
+def test_fuzz_any_task_file_loads_or_raises_a_task_file_error(tmp_path, text):
+    # Issue 10: any input either loads or raises the package's own error, never anything else.
+    path = write(tmp_path, text if isinstance(text, bytes) else text.encode("utf-8", "surrogatepass"))
+    try:
+        task = load_task(path)
+    except TaskFileError as exc:
+        assert str(path) in str(exc)
+        return
+    try:
+        check_task(task, NAMES)
+    except TaskFileError as exc:
+        assert str(path) in str(exc)

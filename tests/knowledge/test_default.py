@@ -208,3 +208,11 @@ def test_add_to_default_refuses_a_bad_example(tmp_path, examples_dir):
     with pytest.raises(KnowledgeBaseError, match="levels"):
         add_to_default(make_example(levels=[9] * 6), examples_dir, tmp_path / "d.db")
     assert len(example_files(examples_dir)) == 3
+
+
+def test_a_default_that_cannot_be_built_is_a_knowledge_base_error(tmp_path):
+    # Issue 10: no traceback when the cache folder cannot be made (a file stands where it would go).
+    blocker = tmp_path / "cache"
+    blocker.write_text("not a folder")
+    with pytest.raises(KnowledgeBaseError, match=r"cannot build the default knowledge base at .*cache/analogy/default\.db"):
+        ensure_default_kb(blocker / "analogy" / "default.db", EXAMPLES_DIR)

@@ -4,7 +4,12 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import shutil
 import sqlite3
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -479,3 +484,211 @@ def test_source_gives_the_same_arrays_and_examples_as_examples(tmp_path):
             assert np.array_equal(ours, theirs)
         for i in (0, 7, 39):
             assert_same_example(source.example(i), listed.example(i), check_id=True)
+
+
+# -- issue 10: hostile and careless input -------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "field, value, message",
+    [
+        ("center", [0.0, 1e307, 0.0], "center must be 3 finite numbers within"),
+        ("half_size", [0.0, 0.0, 0.0], "half_size must be 3 finite numbers > 0"),
+        ("half_size", [10.0, 1e-9, 10.0], "is flat"),
+        ("half_size", [1.0, 2e9, 1.0], "at most 1e+09"),
+        ("operations", {"push": Operation([0, 0, 0], [0, 0, 0])}, "push vector [0.0, 0.0, 0.0] cannot be used: it is zero"),
+        ("operations", {"pull": Operation([0, 0, 0], [1e308, 1e308, 0])}, "beyond 1e+09"),
+        ("operations", {"spatula": Operation([0, 0, 0], [1e-320, 0, 0])}, "too short to give a direction"),
+        ("operations", {"push": Operation([2e9, 0, 0], [0, 0, 1])}, "push point [2000000000.0, 0.0, 0.0]"),
+    ],
+)
+def test_examples_solve_could_not_use_are_refused(kb, field, value, message):
+    # Issue 10, 10 and 11: zero boxes and vectors that overflow or underflow when normalised were stored.
+    with pytest.raises(KnowledgeBaseError) as info:
+        kb.add(make_example(**{field: value}))
+    assert message in str(info.value)
+    assert len(kb) == 0
+
+
+def _edit(path, *statements):
+    """Change a knowledge base behind the store's back, CHECK constraints off, as a hand edit would."""
+    with raw(path) as conn:
+        conn.execute("PRAGMA ignore_check_constraints = ON")
+        for sql in statements:
+            conn.execute(sql)
+
+
+@pytest.mark.parametrize(
+    "sql, phrase",
+    [
+        ("UPDATE operations SET point_x = 'abc' WHERE example_id = 2", "column push.point_x holds 'abc', not a number"),
+        ("UPDATE operations SET vector_z = x'00ff' WHERE example_id = 2", "column push.vector_z holds b'\\x00\\xff'"),
+        ("UPDATE examples SET level_top = 7 WHERE id = 2", "levels must be 0, 1 or 2 per face"),
+        ("UPDATE examples SET level_top = 0.5 WHERE id = 2", "levels must be 0, 1 or 2 per face"),
+        ("UPDATE examples SET half_y = 0 WHERE id = 2", "half_size must be 3 finite numbers > 0"),
+        ("UPDATE examples SET fraction_left = 2 WHERE id = 2", "fractions must lie in [0, 1]"),
+        ("UPDATE examples SET origin = 'other' WHERE id = 2", "origin must be one of"),
+        ("UPDATE operations SET vector_x = 0, vector_y = 0, vector_z = 0 WHERE example_id = 2", "it is zero"),
+        ("UPDATE scenes SET unit = 'ft' WHERE id = (SELECT scene_id FROM examples WHERE id = 2)", "unit must be one of"),
+    ],
+)
+def test_rows_edited_by_hand_are_refused_as_they_are_read(tmp_path, sql, phrase):
+    # Issue 10, 5: a hand-edited knowledge base gave tracebacks in kb list and solve.
+    path = tmp_path / "kb.db"
+    with KnowledgeBase.open(path) as kb:
+        kb.add_many([make_example(i, scene="s") for i in range(3)])
+    _edit(path, sql)
+    with KnowledgeBase.open(path, create=False) as kb:
+        for read in (kb.examples, lambda: kb.get(2)):
+            with pytest.raises(KnowledgeBaseError) as info:
+                read()
+            message = str(info.value)
+            assert message.startswith(f"{path}: example 2: ") and phrase in message, message
+            assert f"kb remove --id 2 --kb {path}" in message
+        kb.get(1)  # the others still read
+        kb.get(3)
+
+
+@pytest.mark.parametrize(
+    "sql, phrase",
+    [
+        ("UPDATE examples SET half_x = 'wide' WHERE id = 2", "column half_x holds 'wide'"),
+        ("UPDATE examples SET level_left = 9 WHERE id = 2", "levels must be 0, 1 or 2"),
+        ("UPDATE scenes SET up = 'x'", "up must be one of y, z"),
+    ],
+)
+def test_the_scoring_arrays_are_checked_too(tmp_path, sql, phrase):
+    path = tmp_path / "kb.db"
+    with KnowledgeBase.open(path) as kb:
+        kb.add_many([make_example(i, scene="s") for i in range(3)])
+    _edit(path, sql)
+    with KnowledgeBase.open(path, create=False) as kb:
+        with pytest.raises(KnowledgeBaseError, match=r"kb\.db: example \d: ") as info:
+            kb.source()
+    assert phrase in str(info.value)
+
+
+@pytest.mark.parametrize("example_id", [2**63, -(2**63) - 1, 10**30, -(10**30)])
+def test_ids_beyond_sqlite_integers_name_no_example(kb, example_id):
+    # Issue 10, 6: kb show / kb remove --id with such an id crashed with OverflowError.
+    kb.add(make_example())
+    with pytest.raises(KnowledgeBaseError, match=f"no example with id {example_id} "):
+        kb.get(example_id)
+    with pytest.raises(KnowledgeBaseError, match=f"no example with id {example_id} "):
+        kb.remove([1, example_id])
+    assert len(kb) == 1
+
+
+def test_ids_must_be_whole_numbers(kb):
+    with pytest.raises(BadValueError, match="whole number"):
+        kb.get(1.5)
+    with pytest.raises(BadValueError, match="whole number"):
+        kb.remove(["one"])
+
+
+def _snapshot(folder):
+    return {p.name: (p.read_bytes(), p.stat().st_mtime_ns) for p in sorted(folder.iterdir())}
+
+
+@pytest.mark.parametrize("journal", ["wal", "delete"])
+def test_opening_without_create_is_read_only_and_writes_nothing(tmp_path, journal):
+    # Issue 10, 8: read commands open the file read-only (mode=ro) and never write to it.
+    path = tmp_path / "kb.db"
+    with KnowledgeBase.open(path) as kb:
+        kb.add_many([make_example(i) for i in range(3)])
+        kb.set_journal_mode(journal)
+    before = _snapshot(tmp_path)
+    with KnowledgeBase.open(path, create=False) as kb:
+        assert len(kb.examples()) == 3 and len(kb.source()) == 3 and kb.get(2).id == 2
+        with pytest.raises(sqlite3.OperationalError, match="readonly"):
+            kb._db.execute("DELETE FROM examples")
+    after = _snapshot(tmp_path)
+    assert after["kb.db"] == before["kb.db"]
+    # SQLite's own lock files of a WAL reader may appear beside it, holding no data.
+    assert set(after) - {"kb.db-shm", "kb.db-wal"} == set(before) and after.get("kb.db-wal", (b"",))[0] == b""
+
+
+def test_the_first_write_reopens_a_read_only_base_for_writing(tmp_path):
+    path = tmp_path / "kb.db"
+    with KnowledgeBase.open(path) as kb:
+        kb.add_many([make_example(i) for i in range(3)])
+    with KnowledgeBase.open(path, create=False) as kb:
+        source = kb.source()
+        assert kb.remove([2]) == 1
+        assert kb.add(make_example(9)) == 4
+        assert [e.id for e in kb.examples()] == [1, 3, 4] and source.example(0).id == 1
+
+
+def test_a_folder_that_cannot_be_written_is_read_as_immutable(tmp_path, monkeypatch):
+    # A WAL file in a folder one may not write: SQLite cannot make its -shm file even to read,
+    # which is "attempt to write a readonly database" (root cannot reproduce it, so it is simulated).
+    path = tmp_path / "kb.db"
+    with KnowledgeBase.open(path) as kb:
+        kb.add(make_example())
+    real_connect, uris = sqlite3.connect, []
+
+    def connect(target, *args, **kwargs):
+        uris.append(target)
+        conn = real_connect(target, *args, **kwargs)
+        return conn if "immutable=1" in target or "mode=ro" not in target else _NoShm(conn)
+
+    monkeypatch.setattr(store.sqlite3, "connect", connect)
+    with KnowledgeBase.open(path, create=False) as kb:
+        assert len(kb.examples()) == 1
+    assert uris[-1].endswith("?mode=ro&immutable=1")
+    Path(f"{path}-wal").write_bytes(b"changes not yet merged")
+    with pytest.raises(KnowledgeBaseError, match=r"kb\.db-wal beside it holds changes not yet merged"):
+        KnowledgeBase.open(path, create=False)
+
+
+class _NoShm:
+    """A connection whose first read fails as SQLite does when it cannot create the -shm file."""
+
+    def __init__(self, conn):
+        self._conn = conn
+
+    def execute(self, sql, *args):
+        if sql.startswith("SELECT"):
+            exc = sqlite3.OperationalError("attempt to write a readonly database")
+            exc.sqlite_errorname = "SQLITE_READONLY_DIRECTORY"
+            raise exc
+        return self._conn.execute(sql, *args)
+
+    def close(self):
+        self._conn.close()
+
+
+@pytest.mark.skipif(os.geteuid() != 0 or not shutil.which("su"), reason="needs root to run a reader as nobody")
+def test_a_folder_that_cannot_be_written_is_read_for_real(tmp_path):
+    # The same as the previous test without simulation, when a reader can be started as 'nobody'.
+    folder = Path(tempfile.mkdtemp(prefix="analogy-ro-"))
+    try:
+        path = folder / "kb.db"
+        with KnowledgeBase.open(path) as kb:
+            kb.add(make_example())
+        root = str(Path(__file__).resolve().parents[2])
+        probe = f"import sys; sys.path.insert(0, {root!r}); import knowledge.store"
+        code = f"{probe}; kb = knowledge.store.KnowledgeBase.open({str(path)!r}, create=False); print(len(kb.examples()))"
+        os.chmod(folder, 0o555)
+        os.chmod(path, 0o444)
+        python = sys.executable
+        check = subprocess.run(["su", "nobody", "-s", "/bin/sh", "-c", f"'{python}' -c \"{probe}\""],
+                               capture_output=True, text=True, timeout=60)
+        if check.returncode != 0:
+            pytest.skip("this Python cannot be run as nobody")
+        done = subprocess.run(["su", "nobody", "-s", "/bin/sh", "-c", f"'{python}' -c \"{code}\""],
+                              capture_output=True, text=True, timeout=60)
+        assert done.returncode == 0 and done.stdout.strip() == "1", done.stderr
+    finally:
+        os.chmod(folder, 0o755)
+        shutil.rmtree(folder)
+
+
+def test_a_device_or_fifo_is_not_a_knowledge_base(tmp_path):
+    fifo = tmp_path / "pipe.db"
+    os.mkfifo(fifo)
+    for create in (True, False):
+        with pytest.raises(KnowledgeBaseError, match=r"pipe\.db is a pipe \(FIFO\), not a knowledge base file"):
+            KnowledgeBase.open(fifo, create=create)
+    with pytest.raises(KnowledgeBaseError, match=r"/dev/zero is a character device, not a knowledge base file"):
+        KnowledgeBase.open("/dev/zero", create=False)

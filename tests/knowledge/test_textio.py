@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import tomllib
 
 import numpy as np
@@ -11,7 +12,7 @@ from hypothesis import strategies as st
 
 from analogy.errors import KnowledgeBaseError, OutputFileError
 from analogy.examples import OPERATIONS
-from knowledge.store import KnowledgeBase
+from knowledge.store import KnowledgeBase, check_example
 from knowledge.textio import dumps, export_file, import_file, loads, toml_float, toml_string
 
 from .kb_strategies import assert_same_example, bits, examples, make_example, texts
@@ -203,3 +204,74 @@ def test_export_writes_whole_files(kb, tmp_path):
     assert [p.name for p in tmp_path.iterdir() if p.suffix != ".db" and "kb.db" not in p.name] == ["out.toml"]
     with pytest.raises(OutputFileError, match="does not exist"):
         export_file(kb, tmp_path / "no" / "out.toml")
+
+
+# -- issue 10: hostile and careless input -------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "old, new, message",
+    [
+        ("half_size = [10.0, 21.0, 30.0]", "half_size = [0, 0, 0]", "half_size must be 3 finite numbers > 0"),
+        ("half_size = [10.0, 21.0, 30.0]", "half_size = [10.0, 0.0, 30.0]", "half_size must be 3 finite numbers > 0"),
+        ("center = [1.0, 2.5, -1.25]", "center = [1e307, 2.5, -1.25]", "center must be 3 finite numbers within"),
+        ("vector = [1.0, 0.0, 0.0]", "vector = [0.0, 0.0, 0.0]", "spatula vector [0.0, 0.0, 0.0] cannot be used: it is zero"),
+        ("vector = [1.0, 0.0, 0.0]", "vector = [1e308, 1e308, 0.0]", "spatula vector [1e+308, 1e+308, 0.0] cannot be used"),
+        ("vector = [1.0, 0.0, 0.0]", "vector = [1e-320, 0.0, 0.0]", "too short to give a direction"),
+        ("point = [0.5, -0.5, 1.0]", "point = [0.5, -0.5, 1e10]", "spatula point [0.5, -0.5, 10000000000.0]"),
+    ],
+)
+def test_import_validates_like_teach(kb, tmp_path, old, new, message):
+    # Issue 10, 10 and 11: zero half sizes and zero or unusable vectors were imported, and every solve
+    # against the knowledge base failed later naming neither the file nor the example.
+    second = GOOD.index("[[example]]", GOOD.index("[[example]]") + 1)
+    bad = GOOD[:second] + GOOD[second:].replace(old, new, 1)
+    assert bad != GOOD
+    path = tmp_path / "bad.toml"
+    path.write_text(bad, encoding="utf-8")
+    with pytest.raises(KnowledgeBaseError) as info:
+        import_file(kb, path)
+    assert str(info.value).startswith(f"{path}: example 2 (line ") and message in str(info.value), str(info.value)
+    assert len(kb) == 0
+
+
+@pytest.mark.parametrize(
+    "make, phrase",
+    [
+        (lambda tmp: tmp, "is a folder, not a regular file"),
+        (lambda tmp: (os.mkfifo(tmp / "pipe.toml"), tmp / "pipe.toml")[1], "is a pipe (FIFO), not a regular file"),
+        (lambda tmp: "/dev/zero", "is a character device, not a regular file"),
+    ],
+)
+def test_import_reads_regular_files_only(kb, tmp_path, make, phrase):
+    path = make(tmp_path)
+    with pytest.raises(KnowledgeBaseError) as info:
+        import_file(kb, path)
+    assert str(info.value) == f"cannot read {path}: {phrase}"
+
+
+def test_long_keys_are_echoed_cut():
+    bad = GOOD.replace('target = "Object.1"', f'target = "Object.1"\n{"k" * 100_000} = 1', 1)
+    with pytest.raises(KnowledgeBaseError, match=r"unknown key 'kkkk.*\(100000 characters\)") as info:
+        loads(bad, "x.toml")
+    assert len(str(info.value)) < 600
+
+
+_KB_TOML_PIECES = st.sampled_from(
+    [*GOOD.splitlines(keepends=True), "[[example]]\n", "[example.push]\n", "point = [0, 0, 0]\n", "vector = [0, 0, 0]\n",
+     "vector = [1e308, 0, 0]\n", "half_size = [0, 1, 1]\n", "center = [nan, 0, 0]\n", "levels = 3\n", "fractions = {top = 2}\n",
+     'unit = "ft"\n', "scene = 1\n", "target = []\n", "example = 1\n", "[", "=", '"', "\n", "é"]
+)
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.one_of(st.lists(_KB_TOML_PIECES, max_size=25).map("".join), st.text(max_size=60)))
+def test_fuzz_any_knowledge_text_loads_or_raises_a_knowledge_base_error(text):
+    # Issue 10: any input either loads (examples the store accepts) or raises the package's own error.
+    try:
+        loaded = loads(text, "fuzz.toml")
+    except KnowledgeBaseError as exc:
+        assert str(exc).startswith("fuzz.toml: ")
+        return
+    for example in loaded:
+        check_example(example)

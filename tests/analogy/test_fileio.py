@@ -1,0 +1,184 @@
+"""analogy.fileio: inputs only from regular files, outputs whole or not at all, JSON never non-finite."""
+
+from __future__ import annotations
+
+import io
+import json
+import math
+import os
+import re
+import stat
+import sys
+
+import pytest
+
+from analogy.errors import AnalogyError, BadValueError, FileError, OutputFileError
+from analogy.fileio import (
+    file_kind,
+    json_text,
+    not_regular_reason,
+    read_regular,
+    write_bytes_atomic,
+    write_bytes_new,
+    write_stdout,
+    write_text_atomic,
+)
+
+needs_dev_full = pytest.mark.skipif(not os.path.exists("/dev/full"), reason="no /dev/full on this system")
+
+
+@pytest.fixture
+def fifo(tmp_path):
+    """A named pipe nobody writes to: reading it the plain way blocks forever."""
+    path = tmp_path / "pipe"
+    os.mkfifo(path)
+    return path
+
+
+# -- reading ----------------------------------------------------------------------------------------
+
+
+def test_read_regular_reads_the_bytes(tmp_path):
+    path = tmp_path / "a.txt"
+    path.write_bytes(b"abc\x00\xff")
+    assert read_regular(path, FileError) == b"abc\x00\xff"
+
+
+@pytest.mark.parametrize(
+    "make, phrase",
+    [
+        (lambda tmp, fifo: tmp / "absent", "no such file"),
+        (lambda tmp, fifo: tmp, "is a folder, not a regular file"),
+        (lambda tmp, fifo: fifo, "is a pipe (FIFO), not a regular file"),
+        (lambda tmp, fifo: "/dev/zero", "is a character device, not a regular file"),
+    ],
+)
+def test_read_regular_refuses_what_is_not_a_file_without_blocking(tmp_path, fifo, make, phrase):
+    path = make(tmp_path, fifo)
+    with pytest.raises(FileError, match=re.escape(phrase)) as info:
+        read_regular(path, FileError)
+    assert str(info.value).startswith(f"{path}: ")
+    assert phrase in not_regular_reason(path)
+
+
+def test_read_regular_names_standard_input():
+    with pytest.raises(FileError, match="is standard input, "):
+        read_regular("/dev/stdin", FileError)
+
+
+def test_read_regular_caps_the_size(tmp_path):
+    path = tmp_path / "big"
+    path.write_bytes(b"x" * 101)
+    assert read_regular(path, FileError, max_bytes=101) == b"x" * 101
+    with pytest.raises(FileError, match="larger than 100 bytes"):
+        read_regular(path, FileError, max_bytes=100)
+
+
+def test_read_regular_takes_a_pipe_when_asked(fifo):
+    # A pipe whose writer has gone (or never came) reads as empty instead of blocking.
+    assert read_regular(fifo, FileError, allow_pipe=True) == b""
+    read_fd, write_fd = os.pipe()
+    os.write(write_fd, b"top\n-y\n")
+    os.close(write_fd)
+    try:
+        assert read_regular(f"/proc/self/fd/{read_fd}", FileError, allow_pipe=True) == b"top\n-y\n"
+    finally:
+        os.close(read_fd)
+
+
+def test_not_regular_reason_of_a_regular_file_is_none(tmp_path):
+    path = tmp_path / "f"
+    path.write_text("x")
+    assert not_regular_reason(path) is None
+    assert file_kind(stat.S_IFSOCK) == "a socket"
+
+
+# -- writing ----------------------------------------------------------------------------------------
+
+
+def test_write_text_atomic_writes_utf8_and_leaves_no_temp_file(tmp_path):
+    path = tmp_path / "out.toml"
+    write_text_atomic(path, "café\nline\n")
+    assert path.read_bytes() == "café\nline\n".encode()
+    assert [p.name for p in tmp_path.iterdir()] == ["out.toml"]
+
+
+def test_new_files_get_the_usual_permissions_and_old_ones_keep_theirs(tmp_path):
+    umask = os.umask(0o022)
+    try:
+        new = write_bytes_atomic(tmp_path / "new", b"1")
+        assert stat.S_IMODE(new.stat().st_mode) == 0o644
+        old = tmp_path / "old"
+        old.write_bytes(b"0")
+        old.chmod(0o600)
+        write_bytes_atomic(old, b"1")
+        assert stat.S_IMODE(old.stat().st_mode) == 0o600 and old.read_bytes() == b"1"
+    finally:
+        os.umask(umask)
+
+
+def test_writing_to_a_folder_or_into_a_missing_folder_is_refused(tmp_path):
+    with pytest.raises(OutputFileError, match="is a folder; give a file name"):
+        write_text_atomic(tmp_path, "x")
+    with pytest.raises(OutputFileError, match=r"cannot write: folder .*missing does not exist"):
+        write_text_atomic(tmp_path / "missing" / "out.toml", "x")
+    file = tmp_path / "file"
+    file.write_text("")
+    with pytest.raises(OutputFileError, match="is not a folder"):
+        write_text_atomic(file / "out.toml", "x")
+
+
+def test_a_failed_write_leaves_the_old_file_and_no_temp_file(tmp_path, monkeypatch):
+    path = tmp_path / "out.toml"
+    path.write_text("old")
+
+    def failing_fsync(fd):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(os, "fsync", failing_fsync)
+    with pytest.raises(OutputFileError, match=r"out\.toml: cannot write: No space left on device"):
+        write_text_atomic(path, "new")
+    assert path.read_text() == "old" and [p.name for p in tmp_path.iterdir()] == ["out.toml"]
+
+
+@needs_dev_full
+def test_a_full_device_is_an_error_and_is_never_replaced():
+    before = os.stat("/dev/full")
+    with pytest.raises(OutputFileError, match=r"/dev/full: cannot write: No space left on device"):
+        write_text_atomic("/dev/full", "x" * 10)
+    after = os.stat("/dev/full")
+    assert stat.S_ISCHR(after.st_mode) and after.st_rdev == before.st_rdev
+
+
+def test_write_bytes_new_never_replaces(tmp_path):
+    path = tmp_path / "a.toml"
+    assert write_bytes_new(path, b"first")
+    assert not write_bytes_new(path, b"second")
+    assert path.read_bytes() == b"first" and [p.name for p in tmp_path.iterdir()] == ["a.toml"]
+
+
+class _FullStream(io.StringIO):
+    def flush(self):
+        raise OSError(28, "No space left on device")
+
+
+def test_a_full_standard_output_is_an_output_file_error(monkeypatch):
+    monkeypatch.setattr(sys, "stdout", _FullStream())
+    with pytest.raises(OutputFileError, match="standard output: cannot write: No space left on device"):
+        write_stdout("text")
+
+
+# -- JSON -------------------------------------------------------------------------------------------
+
+
+def test_json_text_is_json_dumps_with_a_newline():
+    data = {"scene": "bread", "candidates": [{"score": 6.87, "point": [0.0, -1.5, 2e-9]}], "none": None}
+    assert json_text(data) == json.dumps(data, indent=2) + "\n"
+
+
+@pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf])
+def test_json_text_refuses_non_finite_numbers_naming_where(bad):
+    data = {"candidates": [{"rank": 1, "suggestions": {"push": {"vector": [0.0, bad, 1.0]}}}]}
+    with pytest.raises(BadValueError, match=r"candidates\[0\]\.suggestions\.push\.vector\[1\] is not finite"):
+        json_text(data)
+    assert isinstance(BadValueError("x"), AnalogyError)
