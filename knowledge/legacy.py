@@ -33,12 +33,13 @@ from pathlib import Path, PurePosixPath, PureWindowsPath
 import numpy as np
 
 from analogy.boxes import Box
-from analogy.errors import AnalogyError, KnowledgeBaseError
+from analogy.errors import AnalogyError, KnowledgeBaseError, shown
 from analogy.examples import OPERATIONS, Example, Operation
 from analogy.frames import FACES
+from analogy.fileio import not_regular_reason
 from analogy.scene import load_scene
 
-from .store import KnowledgeBase
+from .store import KnowledgeBase, check_example
 
 log = logging.getLogger(__name__)
 
@@ -95,8 +96,11 @@ def find_scenes_dir(legacy_path: Path) -> Path | None:
 
 
 def _read_rows(legacy_path: Path) -> list[tuple]:
-    if not legacy_path.is_file():
+    reason = not_regular_reason(legacy_path)
+    if reason == "no such file":
         raise KnowledgeBaseError(f"no legacy knowledge base at {legacy_path}")
+    if reason is not None:
+        raise KnowledgeBaseError(f"cannot read legacy knowledge base {legacy_path}: it {reason}")
     where = f"{legacy_path} is not a knowledge base of the original Analogy tool"
     try:
         conn = sqlite3.connect(f"{legacy_path.resolve().as_uri()}?mode=ro", uri=True)
@@ -120,15 +124,19 @@ def _example_from_row(row: tuple, source: str) -> Example:
     """An Example (target name unresolved) from one row of :func:`_query`."""
     where = f"{source} TargetAABB {row[0]}"
     try:
-        return _convert_row(row, where)
+        example = _convert_row(row, where)
     except (TypeError, ValueError) as exc:
-        raise KnowledgeBaseError(f"{where}: unreadable value: {exc}") from None
+        raise KnowledgeBaseError(f"{where}: unreadable value: {shown(str(exc))}") from None
+    try:
+        return check_example(example)  # the same checks as teach and kb import, naming the row
+    except KnowledgeBaseError as exc:
+        raise KnowledgeBaseError(f"{where}: {exc}") from None
 
 
 def _convert_row(row: tuple, where: str) -> Example:
     file_name = row[1]
     if not isinstance(file_name, str) or not scene_name(file_name):
-        raise KnowledgeBaseError(f"{where}: FileName {file_name!r} names no scene")
+        raise KnowledgeBaseError(f"{where}: FileName {shown(file_name)} names no scene")
     center, half, levels = row[2:5], row[5:8], row[8:14]
     if any(v is None for v in center):
         raise KnowledgeBaseError(f"{where}: the target's Position is missing or NULL")
@@ -142,7 +150,10 @@ def _convert_row(row: tuple, where: str) -> Example:
             operations[op] = None
             continue
         if not np.any(vector):
-            log.warning("%s: %s vector %s truncates to (0, 0, 0)", where, op, list(values[3:]))
+            # The original could not act along it either; a zero vector is no direction (and the store refuses it).
+            log.warning("%s: %s vector %s truncates to (0, 0, 0); the operation is left out", where, op, list(values[3:]))
+            operations[op] = None
+            continue
         operations[op] = Operation(point=np.array(point, dtype=np.float64), vector=vector)
     return Example(
         scene=scene_name(file_name),

@@ -346,3 +346,37 @@ def test_helpers():
     assert scene_name("./scenes/pkl/books-shelf-2.pkl") == "books-shelf-2"
     assert scene_name("C:\\x\\pizza-boxes-freezer.pkl") == "pizza-boxes-freezer"
     assert scene_name("bread") == "bread"
+
+
+# -- issue 10: hostile and careless input -------------------------------------------------------------
+
+
+def test_a_vector_that_truncates_to_zero_leaves_the_operation_out(kb, tmp_path, caplog):
+    path = make_legacy(
+        tmp_path / "zero.db",
+        targets=[target(1, "a.pkl", 1, (1, 1, 1), ops={"Push": (1, 1)})],
+        positions=[(1, 0.0, 0.0, 0.0)],
+        points=[("PushPoint", (1, 1))],
+        vectors=[("PushVector", (1, 0.5, -0.9, 0.0))],
+    )
+    with caplog.at_level("WARNING", logger="knowledge.legacy"):
+        (example,) = read_legacy(path)
+    assert example.operations["push"] is None and "truncates to (0, 0, 0); the operation is left out" in caplog.text
+    assert len(import_legacy(kb, path)) == 1
+
+
+@pytest.mark.parametrize("half, phrase", [((0, 0, 0), "half_size must be 3 finite numbers > 0"),
+                                          ((1e307, 1, 1), "at most 1e+09")])
+def test_rows_the_store_would_refuse_name_the_legacy_row(kb, tmp_path, half, phrase):
+    # Issue 10, 11: the same checks as teach and kb import, naming the file and the TargetAABB id.
+    path = make_legacy(tmp_path / "bad.db", targets=[target(4, "a.pkl", 1, half)], positions=[(1, 0.0, 0.0, 0.0)])
+    with pytest.raises(KnowledgeBaseError, match=r"^bad\.db TargetAABB 4: cannot store example") as info:
+        import_legacy(kb, path)
+    assert phrase in str(info.value) and len(kb) == 0
+
+
+def test_a_legacy_path_that_is_not_a_file(kb, tmp_path):
+    with pytest.raises(KnowledgeBaseError, match="no legacy knowledge base at"):
+        import_legacy(kb, tmp_path / "absent.db")
+    with pytest.raises(KnowledgeBaseError, match="it is a folder, not a regular file"):
+        import_legacy(kb, tmp_path)
