@@ -8,7 +8,9 @@ import math
 import os
 import re
 import stat
+import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -61,9 +63,14 @@ def test_read_regular_refuses_what_is_not_a_file_without_blocking(tmp_path, fifo
     assert phrase in not_regular_reason(path)
 
 
-def test_read_regular_names_standard_input():
-    with pytest.raises(FileError, match="is standard input, "):
-        read_regular("/dev/stdin", FileError)
+@pytest.mark.parametrize("stdin, kind", [(subprocess.PIPE, "a pipe (FIFO)"), (subprocess.DEVNULL, "a character device")])
+def test_read_regular_names_standard_input(stdin, kind):
+    # In a child process, so the test does not depend on what the test runner's standard input is.
+    code = ("from analogy.errors import FileError\nfrom analogy.fileio import read_regular\n"
+            "try:\n    read_regular('/dev/stdin', FileError)\nexcept FileError as exc:\n    print(exc)")
+    done = subprocess.run([sys.executable, "-c", code], stdin=stdin, capture_output=True, text=True, timeout=60,
+                          cwd=Path(__file__).resolve().parents[2])
+    assert done.stdout == f"/dev/stdin: is standard input, {kind}, not a regular file\n", done.stderr
 
 
 def test_read_regular_caps_the_size(tmp_path):

@@ -6,6 +6,9 @@ import hashlib
 import logging
 import os
 import re
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -264,8 +267,12 @@ def test_a_scene_that_is_not_a_file_says_what_it_is(tmp_path, make, phrase):
 
 
 def test_standard_input_as_the_scene_is_named_so():
-    with pytest.raises(SceneFileError, match=r"^/dev/stdin: is standard input, "):
-        load_scene("/dev/stdin")
+    # In a child process with a pipe for standard input, whatever the test runner's is.
+    code = ("from analogy.errors import SceneFileError\nfrom analogy.scene import load_scene\n"
+            "try:\n    load_scene('/dev/stdin')\nexcept SceneFileError as exc:\n    print(exc)")
+    done = subprocess.run([sys.executable, "-c", code], input="", capture_output=True, text=True, timeout=60,
+                          cwd=Path(__file__).resolve().parents[2])
+    assert done.stdout.startswith("/dev/stdin: is standard input, a pipe (FIFO), not a regular file"), done.stderr
 
 
 def test_file_sha256_reads_in_pieces_and_matches_hashlib(tmp_path):
