@@ -39,8 +39,6 @@ from __future__ import annotations
 import codecs
 import logging
 import math
-import os
-import re
 import warnings
 from pathlib import Path
 
@@ -53,9 +51,9 @@ from .scene import SceneObject
 
 log = logging.getLogger(__name__)
 
-#: Line breaks as editors count them (str.splitlines also splits at form feeds,
-#: U+2028, ..., which would shift every reported line number after one).
-_LINE_BREAK = re.compile(r"\r\n|\r|\n")
+#: Line breaks are counted as editors count them: ``\r\n``, ``\r`` and ``\n`` (both passes
+#: make every one ``\n`` first; str.splitlines would also split at form feeds, U+2028, ...,
+#: and shift every reported line number after one).
 
 _IGNORED = {"vt", "vn", "vp", "s", "l", "p", "cstype", "deg", "curv", "surf", "parm", "end", "mg", "lod"}
 

@@ -134,8 +134,10 @@ def load_scene(path, unit: str = "mm", up: str = "y") -> Scene:
     check_unit(unit)
     check_up(up)
     reason = not_regular_reason(path)
+    if reason is not None and not reason.startswith(("no such", "cannot")):
+        reason += "; give the path of a scene file (OBJ, STL, PLY, GLB/glTF or OFF)"
     if reason is not None:
-        raise SceneFileError(path, reason if reason.startswith(("no such", "cannot")) else f"{reason}; give the path of a scene file (OBJ, STL, PLY, GLB/glTF or OFF)")
+        raise SceneFileError(path, reason)
     if path.suffix.lower() == ".obj":
         from .objfile import read_obj
 

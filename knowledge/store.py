@@ -12,7 +12,14 @@ transaction; a schema change is one more entry. Every write runs in
 ``BEGIN IMMEDIATE`` ... ``COMMIT`` and rolls back on any exception (Ctrl-C
 included), so an interrupted teach or import leaves the file as it was. The
 file is in WAL mode with a busy timeout, so several processes may read and
-write it at once.
+write it at once. ``KnowledgeBase.open(path, create=False)`` opens an existing
+file read-only (SQLite ``mode=ro``) until the first write, so commands that
+only read never change it, and can read it in a folder they may not write.
+
+Every example is checked on the way in (:func:`check_example`: the same
+limits as teach) and every row again on the way out, so a file edited by hand
+gives a KnowledgeBaseError naming the file and the example id, never a
+traceback later on.
 
 Example ids are ``INTEGER PRIMARY KEY AUTOINCREMENT``: insertion order is id
 order (the scorer breaks ties by it) and a removed id is never reused.
