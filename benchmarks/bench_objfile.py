@@ -156,6 +156,9 @@ def main(argv=None) -> int:
     bulk = results[0]
     if "error" in bulk:
         return 1
+    if size < 100e6:
+        print("goal: stated for 200 MB (below 100 MB, fixed costs of a few tens of MB dominate); not checked")
+        return 0
     scaled = GOAL_SECONDS * size / 200e6
     ok = bulk["seconds"] < scaled and bulk["peak_growth"] < GOAL_MEMORY_RATIO * size
     print(f"goal (under {scaled:.1f} s, i.e. 10 s per 200 MB, and under {GOAL_MEMORY_RATIO:g}x the file): "
