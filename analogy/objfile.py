@@ -51,10 +51,6 @@ from .scene import SceneObject
 
 log = logging.getLogger(__name__)
 
-#: Line breaks are counted as editors count them: ``\r\n``, ``\r`` and ``\n`` (both passes
-#: make every one ``\n`` first; str.splitlines would also split at form feeds, U+2028, ...,
-#: and shift every reported line number after one).
-
 _IGNORED = {"vt", "vn", "vp", "s", "l", "p", "cstype", "deg", "curv", "surf", "parm", "end", "mg", "lod"}
 
 #: Bytes read and parsed at a time (cut at a line end); bounds the bulk pass's scratch memory.
@@ -484,6 +480,11 @@ def _blocks_of(handle):
 
 
 def _normalised(data: bytes) -> bytes:
+    """``data`` with every line break as editors count them (``\\r\\n``, ``\\r``, ``\\n``) made ``\\n``.
+
+    str.splitlines would also split at form feeds, U+2028, ..., and shift every
+    reported line number after one.
+    """
     if b"\r" not in data:
         return data
     return data.replace(b"\r\n", b"\n").replace(b"\r", b"\n")
