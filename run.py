@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import argparse
 import difflib
-import json
 import logging
 import re
 import sys
@@ -89,8 +88,9 @@ def _all_actions(parser: argparse.ArgumentParser):
 
 
 def _emit_json(data) -> None:
-    json.dump(data, sys.stdout, indent=2, sort_keys=False)
-    sys.stdout.write("\n")
+    from analogy.fileio import json_text, write_stdout
+
+    write_stdout(json_text(data))
 
 
 def _problem(args):
@@ -334,13 +334,9 @@ def _physics_check(args, problem):
 def _replay(path):
     """An ``ask`` that returns the next non-comment line of an answers file, echoing it;
     ``ask.where()`` is (path, line number) of the answer given last."""
-    try:
-        lines = Path(path).read_text(encoding="utf-8").splitlines()
-    except OSError as exc:
-        raise UsageError(f"cannot read answers file {path}: {exc.strerror}") from None
-    except UnicodeDecodeError:
-        raise UsageError(f"cannot read answers file {path}: not UTF-8 text") from None
-    answers = iter([(n, line) for n, line in enumerate(lines, start=1) if not line.lstrip().startswith("#")])
+    from analogy.answers import numbered_answers
+
+    answers = iter(numbered_answers(path))
     last = [None]
 
     def ask(prompt: str) -> str:
@@ -426,7 +422,9 @@ def cmd_kb_show(args) -> int:
         _emit_json(example_to_dict(example))
         return EXIT_OK
     if args.toml:
-        sys.stdout.write(dumps([example]))
+        from analogy.fileio import write_stdout
+
+        write_stdout(dumps([example]))
         return EXIT_OK
     print(f"example {example.id} ({example.origin}{': ' + example.origin_detail if example.origin_detail else ''})")
     print(example_summary(example))
@@ -476,15 +474,12 @@ def cmd_kb_import(args) -> int:
 
 
 def cmd_kb_export(args) -> int:
-    from knowledge.textio import dumps
+    from knowledge.textio import export_file
     from pipeline import open_knowledge
 
     with open_knowledge(args.kb) as kb:
-        text = dumps(kb.examples())
-    if args.file in (None, "-"):
-        sys.stdout.write(text)
-    else:
-        Path(args.file).write_text(text, encoding="utf-8")
+        export_file(kb, args.file or "-")
+    if args.file not in (None, "-"):
         print(f"exported to {args.file}")
     return EXIT_OK
 

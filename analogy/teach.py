@@ -17,7 +17,7 @@ import numpy as np
 from .answers import is_none, parse_point, parse_vector
 from .constants import TOL
 from .contact import Contacts
-from .errors import AnalogyError, AnswersFileError, BadValueError
+from .errors import AnalogyError, AnswersFileError, BadValueError, shown
 from .examples import OPERATIONS, Example, Operation, example_of
 from .formatting import vector_text
 from .frames import FACE_INDEX, FACES, scene_normals, unit_scale
@@ -66,7 +66,7 @@ def ask_until_valid(ask, say, prompt: str, parse, strict: bool):
             return parse(answer)
         except AnalogyError as exc:
             if strict:
-                message = f"{prompt.strip()} {answer.strip()!r}: {exc}"
+                message = f"{prompt.strip()} {shown(answer.strip())}: {exc}"
                 if hasattr(ask, "where"):
                     path, line = ask.where()
                     raise AnswersFileError(path, message, line) from None

@@ -10,10 +10,10 @@ from __future__ import annotations
 
 import csv
 import io
-import json
 from pathlib import Path
 
 from analogy.errors import BadValueError
+from analogy.fileio import json_text
 
 from .plot import plot_rates
 from .records import Evaluation, OpResult, SceneResult
@@ -53,8 +53,9 @@ def _flat_row(s: SceneResult, op: str, method: str = "analogy") -> dict:
 
 
 def to_json(evaluation: Evaluation, timings: bool = True) -> str:
-    """The JSON document (:meth:`Evaluation.to_dict`) as indented text ending in a newline."""
-    return json.dumps(evaluation.to_dict(timings), indent=2) + "\n"
+    """The JSON document (:meth:`Evaluation.to_dict`) as indented text ending in a newline (strict JSON:
+    a non-finite number is an error naming its key, never ``NaN`` or ``Infinity``)."""
+    return json_text(evaluation.to_dict(timings))
 
 
 def to_csv(evaluation: Evaluation, timings: bool = True) -> str:

@@ -23,6 +23,7 @@ import uuid
 from pathlib import Path
 
 from analogy.errors import KnowledgeBaseError
+from analogy.fileio import write_bytes_new
 
 from .store import SCHEMA_VERSION, KnowledgeBase, check_example
 from .textio import dumps, read_file
@@ -124,8 +125,14 @@ def ensure_default_kb(path=None, examples_dir=None) -> Path:
         return path
     if not files:
         log.warning("no example files (*.toml) in %s: the default knowledge base is empty", examples_dir)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    return build_kb(path, files, digest)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        return build_kb(path, files, digest)
+    except OSError as exc:
+        raise KnowledgeBaseError(
+            f"cannot build the default knowledge base at {path}: {exc.strerror or exc}; give --kb FILE, "
+            "or set XDG_CACHE_HOME to a folder you may write"
+        ) from None
 
 
 def example_file_name(example) -> str:
@@ -148,17 +155,11 @@ def add_to_default(example, examples_dir=None, path=None) -> Path:
     check_example(example)
     text = dumps([example])
     base = example_file_name(example)[: -len(".toml")]
+    data = text.encode("utf-8")
     for n in range(1, 10_000):
         target = examples_dir / (f"{base}.toml" if n == 1 else f"{base}-{n}.toml")
-        tmp = examples_dir / f".{target.name}.{os.getpid()}.{uuid.uuid4().hex}.tmp"
-        tmp.write_text(text, encoding="utf-8", newline="\n")
-        try:
-            os.link(tmp, target)  # atomic and never overwrites: fails if the name is taken
-        except FileExistsError:
-            continue
-        finally:
-            tmp.unlink(missing_ok=True)
-        break
+        if write_bytes_new(target, data):  # atomic and never overwrites: False if the name is taken
+            break
     else:
         raise KnowledgeBaseError(f"no free file name for {base}.toml in {examples_dir}")
     ensure_default_kb(path, examples_dir)

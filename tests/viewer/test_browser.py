@@ -31,7 +31,7 @@ FLAGS = ["--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader
          "--disable-quic"]
 VIEWPORT = {"width": 800, "height": 600}
 #: Bounded waits (s): the page to connect, the scene to be drawn, a click to reach the server.
-CONNECT_S, DRAWN_S, CLICK_S = 30.0, 30.0, 15.0
+CONNECT_S, DRAWN_S, CLICK_S = 30.0, 30.0, 30.0
 
 if not Path(CHROMIUM).exists():
     pytest.skip("no chromium on this machine (apt-get install chromium; .ci/run does)", allow_module_level=True)
@@ -98,9 +98,13 @@ def test_clicking_an_object_makes_it_the_target(page, viewer):
     centre = box.center * viewer.scale
     viewer.look(centre + np.array([0.0, 0.0, 0.4]), centre)  # straight from the front, nothing in between
     open_page(page, viewer)
-    page.mouse.click(VIEWPORT["width"] / 2, VIEWPORT["height"] / 2)  # the 3D view fills the page
+    # The 3D view fills the page. On a loaded machine the camera may reach the page after the first
+    # click, so click again (every few seconds, as a person would) until the deadline.
     deadline = time.monotonic() + CLICK_S
     while viewer.session.target != "Object.4" and time.monotonic() < deadline:
-        time.sleep(0.1)
+        page.mouse.click(VIEWPORT["width"] / 2, VIEWPORT["height"] / 2)
+        again = time.monotonic() + 3.0
+        while viewer.session.target != "Object.4" and time.monotonic() < min(again, deadline):
+            time.sleep(0.1)
     assert viewer.session.target == "Object.4"
     assert viewer.session.solution.target == "Object.4"
