@@ -106,5 +106,8 @@ def test_clicking_an_object_makes_it_the_target(page, viewer):
         again = time.monotonic() + 3.0
         while viewer.session.target != "Object.4" and time.monotonic() < min(again, deadline):
             time.sleep(0.1)
+    # The target is set first, then solved again: wait for the new solution too.
+    while getattr(viewer.session.solution, "target", None) != "Object.4" and time.monotonic() < deadline:
+        time.sleep(0.1)
     assert viewer.session.target == "Object.4"
     assert viewer.session.solution.target == "Object.4"
