@@ -9,6 +9,7 @@ the result. Exit codes: 0 ok, 1 a failed check, 2 bad usage or input,
 from __future__ import annotations
 
 import argparse
+import errno
 import difflib
 import logging
 import re
@@ -16,7 +17,7 @@ import sys
 import time
 from pathlib import Path
 
-from analogy.errors import AnalogyError, UsageError
+from analogy.errors import AnalogyError, UsageError, cut
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
 
@@ -464,11 +465,12 @@ def cmd_kb_import_legacy(args) -> int:
 
 
 def cmd_kb_import(args) -> int:
-    from knowledge.textio import import_file
+    from knowledge.textio import read_file
     from pipeline import open_knowledge
 
+    examples = read_file(args.file)  # the whole file checked before the knowledge base is opened or made
     with open_knowledge(_writable_kb(args, "import"), create=True) as kb:
-        ids = import_file(kb, args.file)
+        ids = kb.add_many(examples)
     print(f"imported {len(ids)} example(s) from {args.file}")
     return EXIT_OK
 
@@ -886,11 +888,13 @@ def main(argv=None) -> int:
     try:
         args = parser.parse_args(argv)
     except _BadUsage as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        print(f"error: {cut(str(exc), 300)}", file=sys.stderr)
         return EXIT_USAGE
     logging.basicConfig(level=logging.INFO if args.verbose else logging.WARNING, format="%(levelname)s: %(message)s")
     try:
-        return args.func(args)
+        code = args.func(args)
+        sys.stdout.flush()  # a full disk or a closed pipe shows here, not as Python's "Exception ignored"
+        return code
     except AnalogyError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return EXIT_USAGE
@@ -898,7 +902,24 @@ def main(argv=None) -> int:
         print("\ninterrupted; nothing saved", file=sys.stderr)
         return EXIT_INTERRUPTED
     except BrokenPipeError:
+        _quiet_stdout()
         return EXIT_OK
+    except OSError as exc:
+        if exc.errno not in (errno.ENOSPC, errno.EIO, errno.EDQUOT):
+            raise
+        _quiet_stdout()
+        print(f"error: cannot write the output: {exc.strerror or exc}", file=sys.stderr)
+        return EXIT_USAGE
+
+
+def _quiet_stdout() -> None:
+    """Point standard output at /dev/null, so the interpreter's final flush cannot fail again."""
+    import os
+
+    try:
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+    except (OSError, ValueError):
+        pass
 
 
 if __name__ == "__main__":

@@ -129,8 +129,10 @@ def check_tolerance(tolerance) -> float:
         tol = float(tolerance)
     except (TypeError, ValueError):
         raise BadValueError(f"contact tolerance must be a number of scene units, got {tolerance!r}") from None
-    if not np.isfinite(tol) or tol < 0.0:
-        raise BadValueError(f"contact tolerance must be finite and >= 0 scene units, got {tolerance!r}")
+    if not np.isfinite(tol) or tol < 0.0 or tol > TOL.max_coordinate:
+        raise BadValueError(
+            f"contact tolerance must be >= 0 and at most {TOL.max_coordinate:g} scene units, got {tolerance!r}"
+        )
     return tol
 
 

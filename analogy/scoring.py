@@ -36,8 +36,9 @@ from types import MappingProxyType
 
 import numpy as np
 
-from .constants import DEFAULTS
+from .constants import DEFAULTS, LIMITS
 from .errors import BadValueError, WeightsFileError
+from .fileio import read_regular
 from .frames import FACES
 from .rotations import FACE_MAPS, NAMES, ROTATIONS, SEQUENCES
 
@@ -150,11 +151,12 @@ def load_weights(path) -> Weights:
     syntax errors raise WeightsFileError naming the file (and the key).
     """
     path = Path(path)
+    raw = read_regular(path, lambda p, message: WeightsFileError(p, f"cannot read weights file: {message}"),
+                       max_bytes=LIMITS.answers_bytes)
     try:
-        with path.open("rb") as handle:
-            data = tomllib.load(handle)
-    except OSError as exc:
-        raise WeightsFileError(path, f"cannot read weights file: {exc.strerror or exc}") from None
+        data = tomllib.loads(raw.decode("utf-8"))
+    except UnicodeDecodeError:
+        raise WeightsFileError(path, "not valid TOML: not UTF-8 text") from None
     except tomllib.TOMLDecodeError as exc:
         raise WeightsFileError(path, f"not valid TOML: {exc}") from None
     try:

@@ -264,3 +264,40 @@ def test_16_a_5_mb_answer_gives_a_short_error_line(capsys, tmp_path, kb):
     code, _, err = cli(capsys, "teach", SCENES / "bread.obj", "--kb", kb, "--answers", answers)
     assert code == 2 and len(one_error_line(err)) < 500
 
+
+
+# -- what the first round of hostile tests left: text tables to a full disk, long usage echoes,
+#    imports that fail, FIFOs as weights, absurd tolerances
+
+
+def test_a_text_table_to_a_full_standard_output_is_one_error_line(kb):
+    for argv in (("kb", "list"), ("inspect", SCENES / "bread.obj")):
+        with open("/dev/full", "w") as full:
+            done = run_cli(*argv, *(("--kb", kb) if argv[0] == "kb" else ()), stdout=full, stderr=subprocess.PIPE)
+        assert done.returncode == 2, done.stderr
+        assert done.stderr == "error: cannot write the output: No space left on device\n"
+
+
+def test_a_huge_bad_command_line_value_is_echoed_cut(capsys):
+    code, out, err = cli(capsys, "kb", "show", "x" * 5_000_000)
+    assert code == 2 and out == "" and len(err) < 600 and err.count("\n") == 1
+
+
+def test_a_failed_import_leaves_no_knowledge_base_behind(capsys, tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[[example]]\nscene = 3\n")
+    target = tmp_path / "new.db"
+    code, _, err = cli(capsys, "kb", "import", bad, "--kb", target)
+    assert code == 2 and err.startswith("error: ") and not target.exists()
+
+
+def test_a_fifo_as_the_scorer_is_refused_without_hanging(tmp_path):
+    fifo = tmp_path / "weights.toml"
+    os.mkfifo(fifo)
+    done = run_cli("solve", SCENES / "bread.obj", "--scorer", fifo)
+    assert done.returncode == 2 and done.stderr.startswith("error: ") and done.stderr.count("\n") == 1
+
+
+def test_a_tolerance_beyond_the_coordinate_limit_is_refused(capsys):
+    code, _, err = cli(capsys, "inspect", SCENES / "bread.obj", "--tolerance", "1e308")
+    assert code == 2 and "contact tolerance must be >= 0 and at most 1e+09" in err
