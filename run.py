@@ -468,8 +468,9 @@ def cmd_kb_import(args) -> int:
     from knowledge.textio import read_file
     from pipeline import open_knowledge
 
+    target = _writable_kb(args, "import")
     examples = read_file(args.file)  # the whole file checked before the knowledge base is opened or made
-    with open_knowledge(_writable_kb(args, "import"), create=True) as kb:
+    with open_knowledge(target, create=True) as kb:
         ids = kb.add_many(examples)
     print(f"imported {len(ids)} example(s) from {args.file}")
     return EXIT_OK
