@@ -52,6 +52,11 @@ class Box:
         """The same box expressed in the canonical frame (y-up, front = +z)."""
         return Box(center=to_canonical(self.center, up), half_size=half_sizes_to_canonical(self.half_size, up))
 
+    def extent_along(self, direction) -> float:
+        """Full width of the box along ``direction`` (3,), any length; same units as the box."""
+        d = np.asarray(direction, dtype=np.float64)
+        return float(2.0 * np.abs(d / np.linalg.norm(d)) @ self.half_size)
+
     def contains(self, points, tolerance: float = 0.0) -> np.ndarray:
         """(n,) bool: which of ``points`` (n, 3) lie within the box grown by ``tolerance``."""
         pts = np.atleast_2d(np.asarray(points, dtype=np.float64))

@@ -58,10 +58,16 @@ def vector_problem(vector) -> str | None:
 
 @dataclass(frozen=True)
 class Operation:
-    """A manipulation point (3,) and force direction (3,), scene units and scene frame."""
+    """A manipulation point (3,) and force direction (3,), scene units and scene frame.
+
+    stroke_mm : the stroke that made it work in simulation (mm), or None for the automatic
+                stroke (learned examples keep theirs; :func:`analogy.solve.solve` scales it to
+                the target's extent along the transferred vector)
+    """
 
     point: np.ndarray
     vector: np.ndarray
+    stroke_mm: float | None = None
 
     def __post_init__(self):
         object.__setattr__(self, "point", np.asarray(self.point, dtype=np.float64).reshape(3))
@@ -76,6 +82,8 @@ class Example:
     levels            : (6,) int64, 0 none / 1 partial / 2 full per face (FACES order)
     fractions         : (6,) float64, blocked fraction of each face's area
     operations        : op name -> Operation, or None where the operation makes no sense
+    family, seed      : the generator family and seed of a generated scene it was learned on
+                        (``analogy learn``), "" and None otherwise
     """
 
     scene: str
@@ -92,6 +100,8 @@ class Example:
     contact_method: str = "exact"
     origin: str = "taught"
     origin_detail: str = ""
+    family: str = ""
+    seed: int | None = None
     id: int | None = None
 
     def __post_init__(self):
@@ -191,8 +201,9 @@ def example_to_dict(example: Example) -> dict:
         "center": numbers(example.center), "half_size": numbers(example.half_size),
         "levels": {f: int(v) for f, v in zip(FACES, example.levels)},
         "fractions": dict(zip(FACES, numbers(example.fractions))),
+        "family": example.family, "seed": example.seed,
         "operations": {
-            op: None if o is None else {"point": numbers(o.point), "vector": numbers(o.vector)}
+            op: None if o is None else {"point": numbers(o.point), "vector": numbers(o.vector), "stroke_mm": o.stroke_mm}
             for op, o in example.operations.items()
         },
     }

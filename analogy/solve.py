@@ -21,7 +21,7 @@ from .frames import FACES, half_sizes_to_canonical
 from .rotations import NAMES
 from .scene import Scene
 from .scoring import LEGACY, Weights, rank, score_matrix
-from .transfer import closest_surface_points, transfer_to_scene
+from .transfer import closest_surface_points, transfer_stroke, transfer_to_scene
 
 
 @dataclass(frozen=True)
@@ -31,11 +31,13 @@ class Suggestion:
     point         : on the target's axis-aligned box
     surface_point : the closest point of the target's mesh to ``point``
     vector        : force direction, as taught (not normalised)
+    stroke_mm     : a learned example's stroke scaled to this target (mm), None for the automatic one
     """
 
     point: np.ndarray
     surface_point: np.ndarray
     vector: np.ndarray
+    stroke_mm: float | None = None
 
 
 @dataclass(frozen=True)
@@ -123,20 +125,26 @@ def _transfer_all(example: Example, rotation: int, scene: Scene, obj, box: Box) 
     moved = {}
     for op in OPERATIONS:
         taught = example.operations.get(op)
-        moved[op] = None if taught is None else transfer_to_scene(
-            taught.point, taught.vector, example.box, example.up, box, scene.up, rotation
+        if taught is None:
+            moved[op] = None
+            continue
+        point, vector = transfer_to_scene(taught.point, taught.vector, example.box, example.up, box, scene.up, rotation)
+        stroke = None if taught.stroke_mm is None else transfer_stroke(
+            taught.stroke_mm, example.box, taught.vector, example.unit, box, vector, scene.unit
         )
+        moved[op] = (point, vector, stroke)
     return suggestions_on_mesh(moved, obj)
 
 
 def suggestions_on_mesh(moved: dict, obj) -> dict:
-    """op -> Suggestion (or None) from op -> (point, vector) (or None), each point moved onto ``obj``'s
-    mesh (scene units and frame); the surface points are found in one batch."""
+    """op -> Suggestion (or None) from op -> (point, vector[, stroke_mm]) (or None), each point moved onto
+    ``obj``'s mesh (scene units and frame); the surface points are found in one batch."""
     present = [op for op in OPERATIONS if moved.get(op) is not None]
     surface = closest_surface_points(np.array([moved[op][0] for op in present]), obj.vertices, obj.faces) if present else []
     result = {op: None for op in OPERATIONS}
     for op, snapped in zip(present, surface):
-        result[op] = Suggestion(point=moved[op][0], surface_point=snapped, vector=moved[op][1])
+        point, vector, *rest = moved[op]
+        result[op] = Suggestion(point=point, surface_point=snapped, vector=vector, stroke_mm=rest[0] if rest else None)
     return result
 
 
@@ -172,6 +180,8 @@ def _candidate_dict(c: Candidate) -> dict:
             "surface_point": json_vector(s.surface_point),
             "vector": json_vector(s.vector),
         }
+        if s is not None and s.stroke_mm is not None:
+            suggestions[op]["stroke_mm"] = round(s.stroke_mm, 6)
     return {
         "rank": c.rank,
         "source": {"scene": c.example.scene, "target": c.example.target, "example_id": c.example.id},

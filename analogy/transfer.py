@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 
 from .boxes import Box
-from .frames import from_canonical, to_canonical
+from .frames import from_canonical, to_canonical, unit_scale
 from .rotations import ROTATIONS
 
 
@@ -47,6 +47,15 @@ def transfer_to_scene(point, vector, source: Box, source_up: str, target: Box, t
     p = transfer_point(to_canonical(point, source_up), source.to_canonical(source_up), target.to_canonical(target_up), rotation)
     v = transfer_vector(to_canonical(vector, source_up), rotation)
     return from_canonical(p, target_up), from_canonical(v, target_up)
+
+
+def transfer_stroke(stroke_mm: float, source: Box, source_vector, source_unit: str, target: Box, target_vector,
+                    target_unit: str) -> float:
+    """A learned stroke (mm) carried onto the target: the same share of the target's extent along the
+    transferred vector as it was of the source's along the taught one (boxes in their scene frames)."""
+    source_mm = source.extent_along(source_vector) * unit_scale(source_unit, "mm")
+    target_mm = target.extent_along(target_vector) * unit_scale(target_unit, "mm")
+    return float(stroke_mm) * target_mm / source_mm
 
 
 def closest_surface_points(points, vertices, faces) -> np.ndarray:

@@ -127,8 +127,16 @@ CREATE TABLE meta (
 PRAGMA application_id = 1097755751;
 """
 
+# Version 2: what a learned example knows beyond a taught one (analogy learn): the generator
+# family and seed of its scene, and per operation the stroke that made it work.
+_V2 = """
+ALTER TABLE examples ADD COLUMN family TEXT NOT NULL DEFAULT '';
+ALTER TABLE examples ADD COLUMN seed INTEGER CHECK (seed IS NULL OR seed >= 0);
+ALTER TABLE operations ADD COLUMN stroke_mm REAL CHECK (stroke_mm IS NULL OR stroke_mm > 0);
+"""
+
 #: MIGRATIONS[i] takes a file from schema version i to i + 1. Append, never edit.
-MIGRATIONS: list[str] = [_V1]
+MIGRATIONS: list[str] = [_V1, _V2]
 
 #: The schema version this code writes and reads.
 SCHEMA_VERSION = len(MIGRATIONS)
@@ -141,25 +149,32 @@ _EXAMPLE_COLUMNS = (
     + [f"fraction_{f}" for f in FACES]
     + ["contact_method", "origin", "origin_detail"]
 )
+_INSERT_COLUMNS = _EXAMPLE_COLUMNS + ["family", "seed"]
 _INSERT_EXAMPLE = (
-    f"INSERT INTO examples ({', '.join(_EXAMPLE_COLUMNS)}) VALUES ({', '.join('?' * len(_EXAMPLE_COLUMNS))})"
+    f"INSERT INTO examples ({', '.join(_INSERT_COLUMNS)}) VALUES ({', '.join('?' * len(_INSERT_COLUMNS))})"
 )
-_INSERT_OPERATION = "INSERT INTO operations VALUES (?, ?, ?, ?, ?, ?, ?, ?)"
+_INSERT_OPERATION = (
+    "INSERT INTO operations (example_id, operation, point_x, point_y, point_z, vector_x, vector_y, vector_z, "
+    "stroke_mm) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)"
+)
 
 _OP_COLUMNS = [f"point_{a}" for a in _AXES] + [f"vector_{a}" for a in _AXES]
-# One row per example: 10 text/int columns, then 36 numbers (centre 3, half 3,
-# levels 6, fractions 6, then point 3 + vector 3 per operation).
+# One row per example: 11 text/int columns, then 40 numbers (centre 3, half 3,
+# levels 6, fractions 6, seed 1, then point 3 + vector 3 per operation, then a stroke per operation).
 _SELECT = (
     "SELECT e.id, s.name, s.path, s.sha256, s.unit, s.up, e.target, e.contact_method, e.origin, e.origin_detail, "
+    "e.family, "
     + ", ".join(f"e.{c}" for c in _EXAMPLE_COLUMNS[2:-3])
-    + ", "
+    + ", e.seed, "
     + ", ".join(f"{op}.{c}" for op in OPERATIONS for c in _OP_COLUMNS)
+    + ", "
+    + ", ".join(f"{op}.stroke_mm" for op in OPERATIONS)
     + " FROM examples e JOIN scenes s ON s.id = e.scene_id "
     + " ".join(
         f"LEFT JOIN operations {op} ON {op}.example_id = e.id AND {op}.operation = '{op}'" for op in OPERATIONS
     )
 )
-_N_TEXT = 10
+_N_TEXT = 11
 
 
 def split_statements(script: str) -> list[str]:
@@ -181,7 +196,8 @@ def _fmt(values) -> str:
 
 def _string_problem(example: Example) -> str | None:
     """What is wrong with the text fields of ``example``, or None."""
-    for name in ("scene", "target", "scene_path", "scene_sha256", "unit", "up", "contact_method", "origin", "origin_detail"):
+    for name in ("scene", "target", "scene_path", "scene_sha256", "unit", "up", "contact_method", "origin", "origin_detail",
+                 "family"):
         value = getattr(example, name)
         if not isinstance(value, str):
             return f"{name} must be a string, got {type(value).__name__}"
@@ -282,7 +298,41 @@ def check_example(example: Example) -> Example:
     found = _first_numeric_problem(*(a[None] for a in arrays), *_operation_arrays([example]))
     if found:
         bad(found[1])
+    seed = example.seed
+    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0):
+        bad(f"seed must be a whole number >= 0 or none, got {shown(seed)}")
+    strokes = np.array([[np.nan if o is None or o.stroke_mm is None else _as_float(o.stroke_mm)
+                         for o in (example.operations.get(op) for op in OPERATIONS)]])
+    present = np.array([[example.operations.get(op) is not None for op in OPERATIONS]])
+    found = _first_learned_problem(np.array([np.nan]), strokes, present)
+    if found:
+        bad(found[1])
     return example
+
+
+def _as_float(value) -> float:
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        return float("inf")  # refused below as out of range
+
+
+#: Longest stroke a stored operation may carry (mm): the action planner's hard limit.
+MAX_STROKE_MM = 2000.0
+
+
+def _first_learned_problem(seeds, strokes, present) -> tuple[int, str] | None:
+    """(row, what is wrong) of the first row whose seed (n,) or strokes (n, 3) the store cannot keep."""
+    with np.errstate(invalid="ignore"):
+        seed_bad = ~np.isnan(seeds) & ~((seeds >= 0) & (seeds == np.floor(seeds)) & (seeds < 2.0**63))
+        stroke_bad = present & ~np.isnan(strokes) & ~((strokes > 0) & (strokes <= MAX_STROKE_MM))
+    for i in range(len(seeds)):
+        if seed_bad[i]:
+            return i, f"seed must be a whole number >= 0, got {seeds[i]!r}"
+        if stroke_bad[i].any():
+            op = OPERATIONS[int(np.argmax(stroke_bad[i]))]
+            return i, f"{op} stroke_mm must be in (0, {MAX_STROKE_MM:g}] mm, got {strokes[i][OPERATIONS.index(op)]!r}"
+    return None
 
 
 class KnowledgeBase:
@@ -579,14 +629,15 @@ class KnowledgeBase:
             + [float(v) for v in e.half_size]
             + [int(v) for v in e.levels]
             + fractions
-            + [e.contact_method, e.origin, e.origin_detail]
+            + [e.contact_method, e.origin, e.origin_detail, e.family, e.seed]
         )
         example_id = conn.execute(_INSERT_EXAMPLE, values).lastrowid
         for op in OPERATIONS:
             taught = e.operations.get(op)
             if taught is not None:
                 numbers = [float(v) for v in taught.point] + [float(v) for v in taught.vector]
-                conn.execute(_INSERT_OPERATION, [example_id, op, *numbers])
+                stroke = None if taught.stroke_mm is None else float(taught.stroke_mm)
+                conn.execute(_INSERT_OPERATION, [example_id, op, *numbers, stroke])
         return example_id
 
     def remove(self, ids=(), scene: str | None = None) -> int:
@@ -797,7 +848,10 @@ def _numbers(rows, first: int, columns: list[str], path) -> np.ndarray:
 
 
 _ARRAY_COLUMNS = [f"half_{a}" for a in _AXES] + [f"level_{f}" for f in FACES]
-_ROW_COLUMNS = _EXAMPLE_COLUMNS[2:-3] + [f"{op}.{c}" for op in OPERATIONS for c in _OP_COLUMNS]
+_ROW_COLUMNS = (
+    _EXAMPLE_COLUMNS[2:-3] + ["seed"] + [f"{op}.{c}" for op in OPERATIONS for c in _OP_COLUMNS]
+    + [f"{op}.stroke_mm" for op in OPERATIONS]
+)
 
 
 def _rows_to_examples(rows, path) -> list[Example]:
@@ -806,16 +860,22 @@ def _rows_to_examples(rows, path) -> list[Example]:
         return []
     numbers = _numbers(rows, _N_TEXT, _ROW_COLUMNS, path)
     center, half, levels, fractions = numbers[:, 0:3], numbers[:, 3:6], numbers[:, 6:12], numbers[:, 12:18]
-    ops = numbers[:, 18:].reshape(len(rows), len(OPERATIONS), 6)
+    seeds = numbers[:, 18]
+    ops = numbers[:, 19:37].reshape(len(rows), len(OPERATIONS), 6)
+    strokes = numbers[:, 37:40]
     present = ~np.isnan(ops[:, :, 0])
     found = _first_numeric_problem(center, half, levels, fractions, ops[:, :, :3], ops[:, :, 3:], present)
+    if found is None:
+        found = _first_learned_problem(seeds, strokes, present)
     if found:
         raise _row_error(path, rows[found[0]][0], found[1])
     levels = levels.astype(np.int64)
     examples = []
     for i, row in enumerate(rows):
         operations = {
-            op: Operation(ops[i, k, :3], ops[i, k, 3:]) if present[i, k] else None for k, op in enumerate(OPERATIONS)
+            op: Operation(ops[i, k, :3], ops[i, k, 3:], None if np.isnan(strokes[i, k]) else float(strokes[i, k]))
+            if present[i, k] else None
+            for k, op in enumerate(OPERATIONS)
         }
         example = Example(
             scene=row[1],
@@ -832,6 +892,8 @@ def _rows_to_examples(rows, path) -> list[Example]:
             contact_method=row[7],
             origin=row[8],
             origin_detail=row[9],
+            family=row[10],
+            seed=None if np.isnan(seeds[i]) else int(seeds[i]),
             id=row[0],
         )
         problem = _string_problem(example)

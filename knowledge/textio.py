@@ -62,7 +62,9 @@ _DEFAULTS = {
     "origin_detail": "",
 }
 _REQUIRED = ("scene", "target", "center", "half_size", "levels")
-_KEYS = (*_STRING_KEYS, "center", "half_size", "levels", "fractions", *_TAIL_KEYS, *OPERATIONS)
+#: Written only when set (learned examples): a generated scene's family and seed.
+_LEARNED_KEYS = ("family", "seed")
+_KEYS = (*_STRING_KEYS, "center", "half_size", "levels", "fractions", *_TAIL_KEYS, *_LEARNED_KEYS, *OPERATIONS)
 _HEADER_LINE = re.compile(r"^\s*\[\[\s*example\s*\]\]")
 
 # -- writing --------------------------------------------------------------------------------------
@@ -77,10 +79,16 @@ def _example_text(e: Example) -> str:
     known = [(f, float(v)) for f, v in zip(FACES, e.fractions) if not math.isnan(v)]
     lines.append("fractions = " + inline_table(known, padded=False))
     lines += [f"{key} = {toml_string(getattr(e, key))}" for key in _TAIL_KEYS]
+    if e.family:
+        lines.append(f"family = {toml_string(e.family)}")
+    if e.seed is not None:
+        lines.append(f"seed = {int(e.seed)}")
     for op in OPERATIONS:
         taught = e.operations.get(op)
         if taught is not None:
             lines += ["", f"[example.{op}]", f"point = {float_array(taught.point)}", f"vector = {float_array(taught.vector)}"]
+            if taught.stroke_mm is not None:
+                lines.append(f"stroke_mm = {toml_float(taught.stroke_mm)}")
     return "\n".join(lines) + "\n"
 
 
@@ -142,11 +150,21 @@ def _operation(value, where: str) -> Operation:
     if not isinstance(value, dict):
         raise KnowledgeBaseError(f"{where}: expected a table with point and vector, got {shown(value)}")
     keys = set(value)
-    if keys != {"point", "vector"}:
-        extra = sorted(keys - {"point", "vector"})
+    if not {"point", "vector"} <= keys <= {"point", "vector", "stroke_mm"}:
+        extra = sorted(keys - {"point", "vector", "stroke_mm"})
         detail = f"unknown key {shown(extra[0])}" if extra else f"missing {' and '.join(sorted({'point', 'vector'} - keys))}"
-        raise KnowledgeBaseError(f"{where}: {detail}; an operation has exactly point and vector")
-    return Operation(point=_vector3(value["point"], f"{where}.point"), vector=_vector3(value["vector"], f"{where}.vector"))
+        raise KnowledgeBaseError(f"{where}: {detail}; an operation has point and vector (and a learned stroke_mm)")
+    stroke = _number(value["stroke_mm"], f"{where}.stroke_mm") if "stroke_mm" in value else None
+    return Operation(point=_vector3(value["point"], f"{where}.point"), vector=_vector3(value["vector"], f"{where}.vector"),
+                     stroke_mm=stroke)
+
+
+def _seed(value, where: str) -> int | None:
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+        raise KnowledgeBaseError(f"{where}: key 'seed': expected a whole number >= 0, got {shown(value)}")
+    return value
 
 
 def _string(table: dict, key: str, where: str) -> str:
@@ -175,6 +193,8 @@ def example_from_table(table, where: str) -> Example:
         fractions=_fractions(table.get("fractions", {}), f"{where}: key 'fractions'"),
         operations={op: _operation(table[op], f"{where}: [example.{op}]") for op in OPERATIONS if op in table},
         **{key: _string(table, key, where) for key in ("scene_path", "scene_sha256", "unit", "up", *_TAIL_KEYS)},
+        family=_string({"family": table.get("family", "")}, "family", where),
+        seed=_seed(table.get("seed"), where),
     )
     try:
         return check_example(example)

@@ -171,7 +171,7 @@ def verify(
             if (first[op] is None or verify_all) and (budget is None or spent[op] < budget):
                 spent[op] += 1
                 s = candidate.suggestions[op]
-                trial = run(candidate, op, s.surface_point, s.vector)
+                trial = run(candidate, op, s.surface_point, s.vector, _with_stroke(verifier.actions, s.stroke_mm))
                 if trial.result.success and first[op] is None:
                     first[op] = trial
             if progress is not None:
@@ -185,6 +185,13 @@ def verify(
         if len(pictures) > 1:
             images.append(_sheet([image for _, image in pictures], folder / f"{solution.scene.name}-trials.png"))
     return VerifiedSolution(solution, ops, tuple(trials), first, tuple(images))
+
+
+def _with_stroke(params, stroke_mm):
+    """``params`` with a learned stroke (clamped to the actions' range), or as they are without one."""
+    if stroke_mm is None:
+        return params
+    return dataclasses.replace(params, stroke_mm=float(np.clip(stroke_mm, params.stroke_min_mm, params.stroke_max_mm)))
 
 
 def _recorder():
@@ -210,7 +217,9 @@ def _adapt(problem, solution: Solution, op: str, failed: list, verifier, left: i
                 continue
             candidate, variant = queue.pop(0)
             stroke = variant.adaptation.stroke_mm
-            actions = params if stroke is None else dataclasses.replace(params, stroke_mm=stroke)
+            if stroke is None:
+                stroke = candidate.suggestions[op].stroke_mm  # a learned stroke stays unless changed
+            actions = _with_stroke(params, stroke)
             trial = run(candidate, op, variant.point, variant.vector, actions, variant.adaptation)
             spent += 1
             if trial.result.success:
@@ -277,7 +286,7 @@ def taught_solution(problem: Problem, example: Example) -> Solution:
     """A taught example as the one candidate of its own scene: rank 1, rotation ``i``, its points
     moved onto the target's mesh, as :func:`verify` simulates them."""
     obj = problem.scene.object(example.target)
-    taught = {op: None if o is None else (o.point, o.vector) for op, o in example.operations.items()}
+    taught = {op: None if o is None else (o.point, o.vector, o.stroke_mm) for op, o in example.operations.items()}
     suggestions = suggestions_on_mesh(taught, obj)
     candidate = Candidate(rank=1, example=example, rotation="i", score=float("nan"), example_rank=1,
                           rotation_rank=1, suggestions=suggestions)
@@ -378,11 +387,16 @@ def _trial_dict(t: Trial) -> dict:
 
 
 def _simulated(trial: Trial):
-    """(point, vector) the trial simulated: its candidate's, or the adapted ones."""
+    """(point, vector, stroke_mm) the trial simulated: its candidate's, or the adapted ones; the stroke
+    only where one was asked for (None: the automatic stroke worked)."""
     if trial.adapted:
-        return np.asarray(trial.result.point, dtype=np.float64), np.asarray(trial.result.vector, dtype=np.float64)
+        stroke = trial.adaptation.stroke_mm
+        if stroke is None:
+            stroke = trial.candidate.suggestions[trial.op].stroke_mm
+        return (np.asarray(trial.result.point, dtype=np.float64), np.asarray(trial.result.vector, dtype=np.float64),
+                None if stroke is None else float(trial.result.stroke_mm))
     s = trial.candidate.suggestions[trial.op]
-    return s.surface_point, s.vector
+    return s.surface_point, s.vector, None if s.stroke_mm is None else float(trial.result.stroke_mm)
 
 
 def confirmed_example(verified: VerifiedSolution) -> Example | None:
@@ -392,7 +406,7 @@ def confirmed_example(verified: VerifiedSolution) -> Example | None:
         return None
     solution = verified.solution
     scene = solution.scene
-    operations = {op: Operation(point=_simulated(t)[0], vector=_simulated(t)[1]) for op, t in successes.items()}
+    operations = {op: Operation(*_simulated(t)) for op, t in successes.items()}
     detail = "; ".join(
         f"{op} from rank {t.candidate.rank} (example {t.candidate.example.id}, {t.candidate.example.scene}, "
         f"rotation {t.candidate.rotation})" + (f", {t.adaptation.describe()}" if t.adapted else "")

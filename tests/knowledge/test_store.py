@@ -57,7 +57,7 @@ def test_open_creates_a_versioned_wal_file(tmp_path):
     with KnowledgeBase.open(path) as kb:
         assert kb.path == path and len(kb) == 0
     conn = raw(path)
-    assert conn.execute("PRAGMA user_version").fetchone()[0] == SCHEMA_VERSION == 1
+    assert conn.execute("PRAGMA user_version").fetchone()[0] == SCHEMA_VERSION == 2
     assert conn.execute("PRAGMA application_id").fetchone()[0] == APPLICATION_ID
     assert conn.execute("PRAGMA journal_mode").fetchone()[0] == "wal"
     tables = {r[0] for r in conn.execute("SELECT name FROM sqlite_master WHERE type = 'table'")}
@@ -71,8 +71,9 @@ def test_schema_columns(kb):
     assert cols["examples"][:3] == ["id", "scene_id", "target"]
     for face in ("top", "bottom", "front", "back", "right", "left"):
         assert f"level_{face}" in cols["examples"] and f"fraction_{face}" in cols["examples"]
-    assert cols["examples"][-3:] == ["contact_method", "origin", "origin_detail"]
-    assert cols["operations"] == ["example_id", "operation", "point_x", "point_y", "point_z", "vector_x", "vector_y", "vector_z"]
+    assert cols["examples"][-5:] == ["contact_method", "origin", "origin_detail", "family", "seed"]  # v2 adds two
+    assert cols["operations"] == ["example_id", "operation", "point_x", "point_y", "point_z", "vector_x", "vector_y",
+                                  "vector_z", "stroke_mm"]
 
 
 def test_foreign_keys_are_on(kb):
@@ -80,7 +81,7 @@ def test_foreign_keys_are_on(kb):
         assert conn.execute("PRAGMA foreign_keys").fetchone()[0] == 1
     with pytest.raises(KnowledgeBaseError, match="FOREIGN KEY"):
         with kb.transaction() as conn:
-            conn.execute("INSERT INTO operations VALUES (999, 'push', 0, 0, 0, 0, 0, 1)")
+            conn.execute("INSERT INTO operations VALUES (999, 'push', 0, 0, 0, 0, 0, 1, NULL)")
 
 
 def test_busy_timeout_is_set(kb):
@@ -176,7 +177,7 @@ def test_a_second_migration_is_one_more_entry(tmp_path, monkeypatch):
         assert len(kb) == 1
         with kb.transaction() as conn:
             assert conn.execute("SELECT note FROM examples").fetchone()[0] == "n"
-    assert raw(path).execute("PRAGMA user_version").fetchone()[0] == 2
+    assert raw(path).execute("PRAGMA user_version").fetchone()[0] == SCHEMA_VERSION + 1
 
 
 def test_a_failing_migration_changes_nothing(tmp_path, monkeypatch):
@@ -188,8 +189,50 @@ def test_a_failing_migration_changes_nothing(tmp_path, monkeypatch):
     with pytest.raises(KnowledgeBaseError, match="no_such_table"):
         KnowledgeBase.open(path)
     conn = raw(path)
-    assert conn.execute("PRAGMA user_version").fetchone()[0] == 1
+    assert conn.execute("PRAGMA user_version").fetchone()[0] == SCHEMA_VERSION
     assert "note" not in [r[1] for r in conn.execute("PRAGMA table_info(examples)")]
+
+
+def test_a_version_1_file_is_migrated_keeping_its_examples(tmp_path):
+    """A knowledge base written before learned examples existed opens, keeps everything, and gains the
+    family, seed and stroke of schema version 2."""
+    path = tmp_path / "v1.db"
+    with raw(path) as conn:
+        for statement in split_statements(store.MIGRATIONS[0]):
+            conn.execute(statement)
+        conn.execute("PRAGMA user_version = 1")
+        conn.execute("INSERT INTO scenes (name, unit, up) VALUES ('old', 'mm', 'y')")
+        conn.execute(
+            "INSERT INTO examples (scene_id, target, center_x, center_y, center_z, half_x, half_y, half_z, "
+            "level_top, level_bottom, level_front, level_back, level_right, level_left, contact_method, origin) "
+            "VALUES (1, 'Box', 1, 2, 3, 10, 20, 30, 0, 2, 0, 1, 0, 0, 'exact', 'taught')"
+        )
+        conn.execute("INSERT INTO operations VALUES (1, 'pull', 1, 22, 3, 0, 1, 0)")
+    with KnowledgeBase.open(path) as kb:
+        (after,) = kb.examples()
+    assert raw(path).execute("PRAGMA user_version").fetchone()[0] == 2
+    assert (after.scene, after.target, after.family, after.seed) == ("old", "Box", "", None)
+    assert after.operations["pull"].stroke_mm is None and list(after.operations["pull"].point) == [1, 22, 3]
+
+
+def test_learned_fields_round_trip_and_bad_ones_are_refused(tmp_path):
+    import dataclasses
+
+    from analogy.examples import Operation
+
+    example = make_example()
+    pull = example.operations["pull"] or Operation([0, 0, 0], [0, 1, 0])
+    learned = dataclasses.replace(example, family="books-shelf", seed=1007, operations={
+        **example.operations, "pull": Operation(pull.point, pull.vector, stroke_mm=112.5)})
+    with KnowledgeBase.open(tmp_path / "k.db") as kb:
+        kb.add(learned)
+        (back,) = kb.examples()
+    assert (back.family, back.seed, back.operations["pull"].stroke_mm) == ("books-shelf", 1007, 112.5)
+    for bad, match in ((dataclasses.replace(learned, seed=-1), "seed"),
+                       (dataclasses.replace(learned, operations={**learned.operations, "pull": Operation(
+                           pull.point, pull.vector, stroke_mm=-5)}), "stroke_mm")):
+        with KnowledgeBase.open(tmp_path / "k.db") as kb, pytest.raises(KnowledgeBaseError, match=match):
+            kb.add(bad)
 
 
 def test_split_statements():
