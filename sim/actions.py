@@ -1,33 +1,52 @@
-"""The three robot actions, each a bounded motion with a force limit.
+"""The three robot actions, each a bounded motion of an impedance-controlled, force-limited drive.
 
-- push:    a rigid spherical fingertip touches the surface at the point
-           (centre one radius out along the surface normal), backs off
-           ``gap_mm`` against the vector and is driven along it by gap +
-           stroke. It can only push: a vector that does not point into the
-           target there is refused.
-- pull:    a point-to-point attachment (suction or pinch) is made at the
-           target's surface point nearest the given point and its anchor is
-           driven along the vector by the stroke.
-- spatula: a thin blade (``blade_thickness_mm``) with a bevelled leading
-           edge lies flat (its normal as close to up as the vector allows)
-           with its edge ``gap_mm`` before the point and its underside
-           ``blade_sink_mm`` below it, is driven along the vector by gap +
-           stroke (under or behind the target) and then lifted ``lift_mm``
-           along up. It does not collide with the objects its underside
-           starts in (the surface it slides on), as a blade pressed onto a
-           surface slides along it; so its edge gets under the target's edge
-           instead of butting against it.
+- push:    a spherical fingertip touches the surface at the point (centre one
+           radius out along the surface normal), backs off ``gap_mm`` against
+           the vector and is driven along it by gap + stroke. It can only push:
+           a vector that does not point into the target there is refused.
+- pull:    a suction cup: the largest of ``cup_diameters_mm`` that lies flat on
+           the target's mesh at the surface point nearest the given point (every
+           sample of its disc within ``cup_conformance_mm`` of its plane, ray
+           tests on the mesh) and can get there along the surface normal is put
+           on it; no cup fits: the plan is refused before anything moves.
+- spatula: a thin blade (``blade_thickness_mm``) with a bevelled leading edge
+           lies flat (its normal as close to up as the vector allows) with its
+           edge ``gap_mm`` before the point and its underside ``blade_sink_mm``
+           below it, is driven along the vector by gap + stroke and then lifted
+           ``lift_mm`` along up. It does not collide with the objects its
+           underside starts in (the surface it slides on).
 
-Fingertip and blade are dynamic bodies held by a fixed constraint to a moving
-world pivot; the pull anchor is a point-to-point constraint. Every drive has
-``force_n`` as its force limit, so an effector stops where the scene resists
-more, instead of pushing through it. Speeds, times and sizes are
-:class:`~sim.params.ActionParams`.
+Every effector is an impedance-controlled drive with an explicit force, so the
+force is known exactly and the *length* of its vector is what is limited
+(pybullet's constraint ``maxForce`` bounds each row on its own, see
+/work/shared/notes/effectors.md). Each step, with the set point x_s and its
+velocity v_s (a trapezoidal speed profile, ``speed_mm_s`` / ``accel_mm_s2``)::
+
+    F = K (x_s - x) + D (v_s - v),  clipped to |F| <= force_n
+
+- fingertip and blade are dynamic bodies (``effector_mass_kg``, their weight
+  compensated: the arm carries it) that get F at their centre of mass, plus an
+  attitude-holding torque tau = -K_r theta - D_r omega (world frame);
+- the cup is no body and no constraint: F is applied to the *target* at the
+  cup point, and the attitude torque to the target, both clipped to what the
+  cup holds (:class:`~sim.params.CupLimits`: pull-off and shear combined, peel,
+  twist). When the load the drive asks of the cup exceeds that envelope for
+  ``cup_letgo_s`` in a row, the cup lets go; the trial goes on without it and
+  the record says when and at what load.
+
+K is the arm's Cartesian stiffness (``arm_stiffness_n_m``) unless the driven
+mass m (for the cup: the target's smallest effective mass at the cup point) is
+too light for a fixed-step explicit controller, then m (IMPEDANCE_OMEGA_DT /
+dt)^2; D = 2 sqrt(K m), critically damped. The same for the attitude with the
+inertia. While |F| is at the limit the set point stalls (does not advance); after
+``stall_s`` stalled the drive gives up the rest of the stroke. Every step's
+force length is recorded (:class:`Drive`, ``peak_force_n``), with the contact
+force the effector puts on the target (pybullet getContactPoints).
 
 :func:`plan` checks a suggestion before anything moves and returns a reason
 when it cannot be carried out: the point lies inside another object, the
-effector's start pose overlaps an object, or the way to it (``approach_mm``
-behind the start, against the vector) goes through a static object.
+effector's start pose overlaps an object, the way to it (``approach_mm``
+behind the start) goes through a static object, or no suction cup fits.
 """
 
 from __future__ import annotations
@@ -42,13 +61,21 @@ from analogy.errors import BadValueError
 
 from . import geometry
 from ._bullet import p
-from .params import ActionParams
-from .world import GROUP_EFFECTOR, MASK_ALL, World
+from .params import M_PER_MM, ActionParams, CupLimits
+from .world import GRAVITY_M_S2, GROUP_EFFECTOR, MASK_ALL, World
 
 #: Blade width when automatic: this fraction of the target's extent across the vector, clamped (mm).
 BLADE_WIDTH_FRACTION, BLADE_WIDTH_MIN_MM, BLADE_WIDTH_MAX_MM = 0.8, 10.0, 120.0
 #: Automatic blade length: the stroke plus this (mm), so the blade never ends inside the gap.
 BLADE_EXTRA_LENGTH_MM = 40.0
+#: Sample points of a cup's disc for the flatness test: rings at these fractions of its
+#: radius, with this many points each (and the centre).
+CUP_RINGS = ((1.0, 16), (0.5, 8))
+#: The stiffest impedance a fixed-step explicit drive holds stable: omega_n dt <= 0.5 (with
+#: critical damping the discrete loop's poles stay inside the unit circle, well damped).
+IMPEDANCE_OMEGA_DT = 0.5
+#: The drive is at its force limit when the demanded force is within this fraction of it.
+SATURATED = 0.999
 
 
 @dataclass(frozen=True)
@@ -60,8 +87,11 @@ class Plan:
     start       (3,) effector body position at the start (pull: the attachment point)
     orientation (4,) effector body quaternion (identity for push and pull)
     waypoints   tuple of (3,) pivot positions the drive moves through, in order
-    shape       ("sphere", radius_m) | ("blade", (k, 3) local hull vertices) | ("attach", None)
+    shape       ("sphere", radius_m) | ("blade", (k, 3) local hull vertices) |
+                ("cup", (radius_m, height_m))
     slides_on   uids of the objects the blade slides on (no collision with it)
+    cup         pull: the CupLimits of the cup used
+    normal      pull: (3,) outward surface normal at the cup point (world)
     """
 
     op: str
@@ -72,15 +102,60 @@ class Plan:
     waypoints: tuple
     shape: tuple
     slides_on: tuple = ()
+    cup: CupLimits | None = None
+    normal: np.ndarray | None = None
 
 
 @dataclass
 class Effector:
-    """The bodies and constraint of a running action (ids in the world's client)."""
+    """A running effector (ids in the world's client).
+
+    body         the fingertip or blade body, None for the cup
+    orientation  (4,) quaternion the attitude hold keeps (the effector's, or the target's for the cup)
+    stiffness, damping            K (N/m) and D (N s/m) of the drive
+    rot_stiffness, rot_damping    K_r (N m/rad) and D_r (N m s/rad) of the attitude hold
+    cup          CupLimits of the cup (None: not a cup, or it let go)
+    cup_shape    the cup's shape, ("cup", (radius_m, height_m))
+    cup_body     a body standing for the cup in the goal check's rays (only after the drive)
+    local_point, local_normal     (3,) the cup point and its outward normal, target body frame
+    over_steps   consecutive steps the cup has been asked more than it holds
+    """
 
     body: int | None
-    constraint: int
     orientation: np.ndarray
+    stiffness: float
+    damping: float
+    rot_stiffness: float
+    rot_damping: float
+    cup: CupLimits | None = None
+    cup_shape: tuple | None = None
+    cup_body: int | None = None
+    local_point: np.ndarray | None = None
+    local_normal: np.ndarray | None = None
+    over_steps: int = 0
+
+
+@dataclass
+class Drive:
+    """What happened while the effector moved and held.
+
+    steps          physics steps simulated (stroke and hold)
+    peak_force_n   largest length of the force the drive applied (N), every step
+    peak_contact_n largest length of the contact force of the effector on the target (N;
+                   the cup: the force it transmits)
+    stalled_s      seconds the drive spent stalled at its force limit
+    stopped        True when it gave up the rest of the stroke after ``stall_s`` stalled
+    let_go         "" while the cup held to the end, else when, why and at what load it let go
+    let_go_s       seconds after the start of the stroke at which the cup let go (None: it held)
+    """
+
+    steps: int = 0
+    peak_force_n: float = 0.0
+    peak_contact_n: float = 0.0
+    stalled_s: float = 0.0
+    stopped: bool = False
+    let_go: str = ""
+    let_go_s: float | None = None
 
 
 def check_suggestion(op, point, vector) -> tuple[str, np.ndarray, np.ndarray]:
@@ -167,25 +242,85 @@ def _plan_push(world, point, direction, stroke_mm, params: ActionParams) -> Plan
 
 
 def _plan_pull(world, point, direction, stroke_mm, params: ActionParams) -> Plan | str:
+    """The largest cup that lies flat on the target at the point and can get there, driven by the stroke."""
     target = world.target
     triangles = target.obj.triangles
     nearest, distance, normal = _surface_point(point, triangles)
-    distance_mm = distance * world.scale * 1e3
-    if distance_mm > params.attach_mm:
-        return f"the pull point {_fmt(point)} is {distance_mm:.1f} mm from {target.name}'s surface (limit {params.attach_mm:g} mm)"
+    mm = world.scale / M_PER_MM
+    if distance * mm > params.attach_mm:
+        return f"the pull point {_fmt(point)} is {distance * mm:.1f} mm from {target.name}'s surface (limit {params.attach_mm:g} mm)"
     rotation, t = world.pose(target)
     attach = (rotation @ nearest + t) * world.scale  # where that surface point is after settling
     outward = rotation @ normal
-    # The gripper (a fingertip-sized suction cup or finger) must get to the surface point:
-    # it comes in along the surface normal, like the fingertip of a push.
-    radius = params.fingertip_radius_mm * 1e-3
-    probe = attach + outward * (radius + params.gap_mm * 1e-3)
-    identity = np.array([0.0, 0.0, 0.0, 1.0])
-    reason, _ = _reachable(world, ("sphere", radius), probe, identity, -outward, params, "gripper")
-    if reason:
-        return reason + " (a pull needs a gripper on the point)"
-    end = attach + direction * stroke_mm * 1e-3
-    return Plan("pull", direction, stroke_mm, attach, identity, (end,), ("attach", None))
+    frame = _frame_z(outward)
+    orientation = geometry.quaternion_from_matrix(frame)
+    fits, why_not = [], ""
+    for cup in params.cups():
+        why = cup_fits(nearest, normal, np.asarray(triangles), cup.diameter_mm / mm, params.cup_conformance_mm / mm, mm)
+        if why:
+            why_not = why_not or f"the {cup.diameter_mm:g} mm cup: {why}"
+            continue
+        fits.append(cup)
+    if not fits:
+        smallest = min(params.cup_diameters_mm)
+        return (
+            f"the suction cup does not fit at {_fmt(point)}: no cup ({', '.join(f'{d:g}' for d in sorted(params.cup_diameters_mm))} mm) "
+            f"lies flat on {target.name} there within {params.cup_conformance_mm:g} mm (the {smallest:g} mm cup: "
+            f"{cup_fits(nearest, normal, np.asarray(triangles), smallest / mm, params.cup_conformance_mm / mm, mm)})"
+        )
+    height = params.cup_height_mm * M_PER_MM
+    reason = ""
+    for cup in fits:  # largest first: the first that can get to the point
+        radius = cup.diameter_mm * M_PER_MM / 2.0
+        centre = attach + outward * (params.gap_mm * M_PER_MM + height / 2.0)
+        reason, _ = _reachable(world, ("cup", (radius, height)), centre, orientation, -outward, params, f"{cup.diameter_mm:g} mm suction cup")
+        if not reason:
+            end = attach + direction * stroke_mm * M_PER_MM
+            return Plan("pull", direction, stroke_mm, attach, orientation, (end,), ("cup", (radius, height)), cup=cup, normal=outward)
+    return reason + " (a pull needs a suction cup on the point)"
+
+
+def _frame_z(axis: np.ndarray) -> np.ndarray:
+    """(3, 3) rotation whose third column is the unit ``axis``."""
+    z = axis / np.linalg.norm(axis)
+    helper = np.eye(3)[int(np.argmin(np.abs(z)))]
+    x = np.cross(helper, z)
+    x /= np.linalg.norm(x)
+    return np.column_stack([x, np.cross(z, x), z])
+
+
+def cup_fits(centre, normal, triangles, diameter, tolerance, mm_per_unit: float = 1.0) -> str:
+    """"" when a cup of ``diameter`` lies flat on the mesh at ``centre``, else why not.
+
+    centre (3,) a surface point and normal (3,) the outward unit normal there, triangles
+    (m, 3, 3), diameter and tolerance in the same unit (file frame). The disc of the cup
+    in the tangent plane is sampled (CUP_RINGS); from each sample a ray is cast from
+    2 x tolerance above the plane down along -normal: the first surface it meets must lie
+    within ``tolerance`` of the plane (a bump, a step, an edge the disc hangs over, a
+    curve bending away all fail).
+    """
+    frame = _frame_z(np.asarray(normal, dtype=np.float64))
+    offsets = [np.zeros(3)]
+    for fraction, count in CUP_RINGS:
+        angles = 2.0 * np.pi * np.arange(count) / count
+        ring = np.column_stack([np.cos(angles), np.sin(angles), np.zeros(count)]) * (fraction * diameter / 2.0)
+        offsets.extend(ring @ frame.T)
+    offsets = np.array(offsets)
+    above = 2.0 * tolerance + 1e-9 * max(diameter, 1e-300)
+    origins = np.asarray(centre) + offsets + frame[:, 2] * above
+    depth = geometry.ray_hits(origins, -frame[:, 2], triangles)
+    off = np.abs(depth - above)
+    bad = off > tolerance
+    if not bad.any():
+        return ""
+    missing = int(np.count_nonzero(~np.isfinite(depth)))
+    worst = float(np.max(np.where(np.isfinite(off), off, 0.0)))
+    parts = [f"{int(bad.sum())} of {len(off)} points of its disc are off the surface by more than the tolerance"]
+    if missing:
+        parts.append(f"{missing} beyond the target's edge")
+    if worst > tolerance:
+        parts.append(f"up to {worst * mm_per_unit:.1f} mm off")
+    return ", ".join(parts)
 
 
 def _surface_point(point, triangles) -> tuple[np.ndarray, float, np.ndarray]:
@@ -236,19 +371,24 @@ def _plan_spatula(world, point, direction, stroke_mm, params: ActionParams) -> P
     return Plan("spatula", direction, stroke_mm, start, orientation, (stroke_end, lifted), shape, slides_on)
 
 
-def _make_body(world: World, shape: tuple, position, orientation, params: ActionParams, mask: int = MASK_ALL) -> int:
+def _make_body(world: World, shape: tuple, position, orientation, params: ActionParams, mask: int = MASK_ALL, mass=None) -> int:
+    """An effector body (sphere, blade or cup) at ``position`` / ``orientation`` (m, world)."""
     c = world.client
     kind, data = shape
+    margin = None
     if kind == "sphere":
         col = p.createCollisionShape(p.GEOM_SPHERE, radius=data, physicsClientId=c)
         friction = params.fingertip_friction
-        margin = None
+    elif kind == "cup":
+        radius, height = data
+        col = p.createCollisionShape(p.GEOM_CYLINDER, radius=radius, height=height, physicsClientId=c)
+        friction = params.fingertip_friction
     else:
-        margin = world.physics.margin_mm * 1e-3  # grows the blade by 0.1 mm: harmless
+        margin = world.physics.margin_mm * M_PER_MM  # grows the blade by 0.1 mm: harmless
         col = p.createCollisionShape(p.GEOM_MESH, vertices=np.asarray(data).tolist(), physicsClientId=c)
         friction = params.blade_friction
     uid = p.createMultiBody(
-        baseMass=params.effector_mass_kg,
+        baseMass=params.effector_mass_kg if mass is None else mass,
         baseCollisionShapeIndex=col,
         basePosition=np.asarray(position).tolist(),
         baseOrientation=np.asarray(orientation).tolist(),
@@ -326,71 +466,257 @@ def _sweep_step(shape) -> float:
     return 2e-3
 
 
+def impedance(stiffness: float, mass: float, dt: float) -> tuple[float, float]:
+    """(K, D) of a drive on ``mass`` (kg, or an inertia in kg m^2 for an attitude hold).
+
+    K = the arm's ``stiffness`` unless that is beyond what a fixed-step explicit drive
+    holds stable on this mass, m (IMPEDANCE_OMEGA_DT / dt)^2; D = 2 sqrt(K m) (critical).
+    """
+    k = min(float(stiffness), mass * (IMPEDANCE_OMEGA_DT / dt) ** 2)
+    return k, 2.0 * math.sqrt(k * mass)
+
+
 def attach(world: World, plan_: Plan, params: ActionParams) -> Effector:
-    """Create the effector of a plan (body + constraint) in the world, at its start."""
+    """Create the effector of a plan in the world, at its start (the cup: its stand-in for the rays)."""
     c = world.client
+    dt = world.physics.time_step_s
     if plan_.op == "pull":
         target = world.target
         position, quaternion = p.getBasePositionAndOrientation(target.uid, physicsClientId=c)
         rotation = geometry.matrix_from_quaternion(quaternion)
         local = rotation.T @ (plan_.start - np.asarray(position))
-        cid = p.createConstraint(
-            target.uid, -1, -1, -1, p.JOINT_POINT2POINT, [0, 0, 0], local.tolist(), plan_.start.tolist(), physicsClientId=c
-        )
-        p.changeConstraint(cid, plan_.start.tolist(), maxForce=params.force_n, physicsClientId=c)
-        return Effector(None, cid, plan_.orientation)
+        inertia = np.asarray(p.getDynamicsInfo(target.uid, -1, physicsClientId=c)[2], dtype=np.float64)
+        k, d = impedance(params.arm_stiffness_n_m, effective_mass(target.mass, inertia, local), dt)
+        kr, dr = impedance(params.arm_rot_stiffness_nm_rad, float(inertia.min()), dt)
+        return Effector(
+            None, np.asarray(quaternion, dtype=np.float64), k, d, kr, dr, cup=plan_.cup, cup_shape=plan_.shape,
+            local_point=local, local_normal=rotation.T @ plan_.normal,
+        )  # fmt: skip
     # The blade ignores what it slides on through its collision mask, not through pair
     # filters: pybullet keeps pair filters after a body is removed, and they change later trials.
     mask = MASK_ALL
     for other in plan_.slides_on:
         mask &= ~world.body_of_uid(other).group
     uid = _make_body(world, plan_.shape, plan_.start, plan_.orientation, params, mask)
-    cid = p.createConstraint(
-        uid,
-        -1,
-        -1,
-        -1,
-        p.JOINT_FIXED,
-        [0, 0, 0],
-        [0, 0, 0],
-        plan_.start.tolist(),
-        childFrameOrientation=plan_.orientation.tolist(),
-        physicsClientId=c,
-    )
-    p.changeConstraint(cid, plan_.start.tolist(), plan_.orientation.tolist(), maxForce=params.force_n, physicsClientId=c)
-    return Effector(uid, cid, plan_.orientation)
+    inertia = params.wrist_inertia_kg_m2
+    p.changeDynamics(uid, -1, localInertiaDiagonal=[inertia] * 3, physicsClientId=c)
+    k, d = impedance(params.arm_stiffness_n_m, params.effector_mass_kg, dt)
+    kr, dr = impedance(params.arm_rot_stiffness_nm_rad, inertia, dt)
+    return Effector(uid, np.asarray(plan_.orientation, dtype=np.float64), k, d, kr, dr)
 
 
-def drive(world: World, effector: Effector, plan_: Plan, params: ActionParams) -> int:
-    """Move the effector's pivot through the plan's waypoints at ``speed_mm_s``; returns steps taken."""
-    c = world.client
+def effective_mass(mass: float, inertia: np.ndarray, point: np.ndarray) -> float:
+    """Smallest effective mass (kg) of a rigid body at ``point`` (body frame, m, from the centre of mass).
+
+    inertia (3,) principal moments (kg m^2, body axes). A force at the point accelerates it by
+    M^-1 F with M^-1 = I3 / m + [r]x^T I^-1 [r]x; the lightest direction bounds the drive's stiffness.
+    """
+    r = np.asarray(point, dtype=np.float64)
+    cross = np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])
+    mobility = np.eye(3) / mass + cross.T @ np.diag(1.0 / np.maximum(inertia, 1e-300)) @ cross
+    return float(1.0 / np.linalg.eigvalsh(mobility).max())
+
+
+def place_cup(world: World, effector: Effector, params: ActionParams) -> None:
+    """Put a stand-in body for the cup where the cup is now (on the target), for the goal check's rays.
+
+    Made only once the drive is over (a mass-0 body takes part in contacts whatever its
+    collision mask, so it must not be in the world while it steps); :func:`release` removes it.
+    """
+    if effector.cup is None:
+        return
+    if effector.cup_body is None:
+        effector.cup_body = _make_body(world, effector.cup_shape, np.zeros(3), np.array([0.0, 0.0, 0.0, 1.0]), params,
+                                       mask=GROUP_EFFECTOR, mass=0.0)  # fmt: skip
+    position, quaternion = p.getBasePositionAndOrientation(world.target.uid, physicsClientId=world.client)
+    rotation = geometry.matrix_from_quaternion(quaternion)
+    normal = rotation @ effector.local_normal
+    centre = rotation @ effector.local_point + np.asarray(position) + normal * params.cup_height_mm * M_PER_MM / 2.0
+    orientation = geometry.quaternion_from_matrix(_frame_z(normal))
+    p.resetBasePositionAndOrientation(effector.cup_body, centre.tolist(), orientation.tolist(), physicsClientId=world.client)
+
+
+def profile(length_m: float, speed_m_s: float, accel_m_s2: float):
+    """(duration s, s(t) -> (distance m, speed m/s)): a trapezoidal speed profile over ``length_m``.
+
+    Speeds up at ``accel_m_s2`` to ``speed_m_s``, cruises, slows down to rest at the end
+    (a triangle when the segment is too short to reach full speed).
+    """
+    t_acc = speed_m_s / accel_m_s2
+    d_acc = 0.5 * accel_m_s2 * t_acc**2
+    if 2.0 * d_acc > length_m:
+        t_acc = math.sqrt(length_m / accel_m_s2)
+        d_acc = length_m / 2.0
+        speed_m_s = accel_m_s2 * t_acc
+    t_cruise = (length_m - 2.0 * d_acc) / speed_m_s if speed_m_s > 0 else 0.0
+    total = 2.0 * t_acc + t_cruise
+
+    def at(t: float) -> tuple[float, float]:
+        if t <= 0.0:
+            return 0.0, 0.0
+        if t < t_acc:
+            return 0.5 * accel_m_s2 * t * t, accel_m_s2 * t
+        if t < t_acc + t_cruise:
+            return d_acc + speed_m_s * (t - t_acc), speed_m_s
+        if t < total:
+            left = total - t
+            return length_m - 0.5 * accel_m_s2 * left * left, accel_m_s2 * left
+        return length_m, 0.0
+
+    return total, at
+
+
+def drive(world: World, effector: Effector, plan_: Plan, params: ActionParams) -> Drive:
+    """Move the effector's set point through the plan's waypoints, then hold it ``hold_s``.
+
+    Every step the drive's force is computed and limited (see the module); the set
+    point stalls while the drive is at its limit and the stroke ends after ``stall_s``
+    stalled. A cup that lets go is removed and the steps go on without it.
+    """
     dt = world.physics.time_step_s
-    per_step = params.speed_mm_s * 1e-3 * dt
+    record = Drive()
     position = np.asarray(plan_.start, dtype=np.float64)
-    steps = 0
+    speed, accel = params.speed_mm_s * M_PER_MM, params.accel_mm_s2 * M_PER_MM
+    max_stall = int(round(params.stall_s / dt))
+    stalled_steps = 0
+    zero = np.zeros(3)
     for waypoint in plan_.waypoints:
-        n = max(1, int(math.ceil(np.linalg.norm(waypoint - position) / per_step)))
-        for k in range(1, n + 1):
-            pivot = position + (waypoint - position) * (k / n)
-            _move(effector, pivot, params, c)
-            p.stepSimulation(physicsClientId=c)
-        position = np.asarray(waypoint, dtype=np.float64)
-        steps += n
-    return steps
+        waypoint = np.asarray(waypoint, dtype=np.float64)
+        length = float(np.linalg.norm(waypoint - position))
+        duration, at = profile(length, speed, accel)
+        axis = (waypoint - position) / length if length > 0 else zero
+        clock, set_point = 0.0, position
+        while clock < duration:
+            distance, velocity = at(clock + dt)
+            ahead = position + axis * distance
+            saturated = _step(world, effector, ahead, axis * velocity, params, record)
+            if saturated:  # the set point stays where it was
+                stalled_steps += 1
+                record.stalled_s += dt
+                if stalled_steps > max_stall:
+                    record.stopped = True
+                    break
+            else:
+                clock += dt
+                set_point = ahead
+        if record.stopped:
+            position = set_point
+            break
+        position = waypoint
+    for _ in range(int(round(params.hold_s / dt))):
+        _step(world, effector, position, zero, params, record)
+    place_cup(world, effector, params)
+    record.peak_force_n = round(record.peak_force_n, 6)
+    record.peak_contact_n = round(record.peak_contact_n, 6)
+    record.stalled_s = round(record.stalled_s, 6)
+    return record
 
 
-def _move(effector: Effector, pivot: np.ndarray, params: ActionParams, client: int) -> None:
-    if effector.body is None:
-        p.changeConstraint(effector.constraint, pivot.tolist(), maxForce=params.force_n, physicsClientId=client)
+def _clip(vector: np.ndarray, limit: float) -> np.ndarray:
+    length = float(np.linalg.norm(vector))
+    return vector * (limit / length) if length > limit else vector
+
+
+def _attitude_error(quaternion, held) -> np.ndarray:
+    """(3,) rotation vector (rad, world) taking the held attitude to ``quaternion``."""
+    error = geometry.matrix_from_quaternion(quaternion) @ geometry.matrix_from_quaternion(held).T
+    angle = math.radians(geometry.rotation_angle_deg(error))
+    if angle <= 1e-12:
+        return np.zeros(3)
+    axis = np.array([error[2, 1] - error[1, 2], error[0, 2] - error[2, 0], error[1, 0] - error[0, 1]])
+    norm = float(np.linalg.norm(axis))
+    if norm <= 1e-12:  # a half turn: any perpendicular axis of the symmetric part
+        w, v = np.linalg.eigh(error + error.T)
+        axis, norm = v[:, -1], 1.0
+    return axis / norm * angle
+
+
+def _step(world: World, effector: Effector, set_point: np.ndarray, set_velocity: np.ndarray, params: ActionParams, record: Drive) -> bool:
+    """One physics step of the drive toward ``set_point`` (m, world); True when it is at its force limit."""
+    c = world.client
+    record.steps += 1
+    if effector.body is None and effector.cup is None:  # the cup let go: the scene goes on without it
+        p.stepSimulation(physicsClientId=c)
+        return False
+    uid = effector.body if effector.body is not None else world.target.uid
+    position, quaternion = p.getBasePositionAndOrientation(uid, physicsClientId=c)
+    linear, angular = p.getBaseVelocity(uid, physicsClientId=c)
+    position, linear, angular = np.asarray(position), np.asarray(linear), np.asarray(angular)
+    if effector.cup is not None:
+        rotation = geometry.matrix_from_quaternion(quaternion)
+        arm = rotation @ effector.local_point
+        point, velocity = position + arm, linear + np.cross(angular, arm)
     else:
-        p.changeConstraint(
-            effector.constraint, pivot.tolist(), effector.orientation.tolist(), maxForce=params.force_n, physicsClientId=client
-        )
+        point, velocity = position, linear
+    demand = effector.stiffness * (set_point - point) + effector.damping * (set_velocity - velocity)
+    saturated = float(np.linalg.norm(demand)) >= SATURATED * params.force_n
+    force = _clip(demand, params.force_n)
+    torque = -effector.rot_stiffness * _attitude_error(quaternion, effector.orientation) - effector.rot_damping * angular
+    if effector.cup is not None:
+        force, torque = _cup_load(world, effector, force, torque, rotation, params, record)
+        if effector.cup is not None:
+            p.applyExternalForce(uid, -1, force.tolist(), point.tolist(), p.WORLD_FRAME, physicsClientId=c)
+            p.applyExternalTorque(uid, -1, torque.tolist(), p.WORLD_FRAME, physicsClientId=c)
+            record.peak_contact_n = max(record.peak_contact_n, float(np.linalg.norm(force)))
+    else:
+        weight = params.effector_mass_kg * GRAVITY_M_S2 * world.up  # the arm carries the effector
+        p.applyExternalForce(uid, -1, (force + weight).tolist(), position.tolist(), p.WORLD_FRAME, physicsClientId=c)
+        p.applyExternalTorque(uid, -1, torque.tolist(), p.WORLD_FRAME, physicsClientId=c)
+    record.peak_force_n = max(record.peak_force_n, float(np.linalg.norm(force)))
+    p.stepSimulation(physicsClientId=c)
+    if effector.body is not None and world.target is not None:
+        record.peak_contact_n = max(record.peak_contact_n, contact_force(world, effector.body, world.target.uid))
+    return saturated
+
+
+def contact_force(world: World, body_a: int, body_b: int) -> float:
+    """Length (N) of the total contact force between two bodies in the last step (normal + friction)."""
+    total = np.zeros(3)
+    for pt in p.getContactPoints(body_a, body_b, physicsClientId=world.client):
+        total += pt[9] * np.asarray(pt[7]) + pt[10] * np.asarray(pt[11]) + pt[12] * np.asarray(pt[13])
+    return float(np.linalg.norm(total))
+
+
+def _cup_load(world, effector: Effector, force, torque, rotation, params: ActionParams, record: Drive):
+    """The force and torque (world) the cup transmits: clipped to its envelope; lets go when overloaded.
+
+    The load the drive asks of the cup is split in its frame (axis = the outward normal at
+    the cup): tension (pulling the cup off), shear, bending (peel) and twist. Over the
+    envelope for ``cup_letgo_s`` in a row, the cup lets go: (0, 0) and ``effector.cup`` None.
+    """
+    cup = effector.cup
+    normal = rotation @ effector.local_normal
+    tension = float(force @ normal)
+    shear_v = force - tension * normal
+    twist = float(torque @ normal)
+    bend_v = torque - twist * normal
+    shear, bending = float(np.linalg.norm(shear_v)), float(np.linalg.norm(bend_v))
+    utilisation, what = cup.load(tension, shear, bending, abs(twist))
+    dt = world.physics.time_step_s
+    if utilisation > 1.0:
+        effector.over_steps += 1
+        if effector.over_steps * dt > params.cup_letgo_s + 1e-12:
+            time_s = record.steps * dt
+            record.let_go = f"the {cup.diameter_mm:g} mm suction cup let go after {time_s:.3f} s: {what}"
+            record.let_go_s = round(time_s, 6)
+            effector.cup = None
+            return np.zeros(3), np.zeros(3)
+    else:
+        effector.over_steps = 0
+    axial = (max(tension, 0.0) + shear * cup.hold_n / cup.shear_n) / cup.hold_n
+    if axial > 1.0:
+        force = force / axial if tension > 0.0 else tension * normal + shear_v / axial
+    peel = bending / cup.peel_nm
+    spin = abs(twist) / cup.twist_nm
+    torque = bend_v / max(peel, 1.0) + twist * normal / max(spin, 1.0)
+    return force, torque
 
 
 def release(world: World, effector: Effector) -> None:
-    """Let go: remove the constraint and the effector body."""
+    """Let go: remove the effector's bodies (the cup: its stand-in); nothing is attached any more."""
     c = world.client
-    p.removeConstraint(effector.constraint, physicsClientId=c)
-    if effector.body is not None:
-        p.removeBody(effector.body, physicsClientId=c)
+    for uid in (effector.body, effector.cup_body):
+        if uid is not None:
+            p.removeBody(uid, physicsClientId=c)
+    effector.body = effector.cup_body = None
+    effector.cup = None

@@ -1,14 +1,20 @@
-"""The goal check: are the target's goal faces exposed, did the still objects stay, is the target still there.
+"""The goal check: are the target's goal faces exposed, did the still objects stay, did anything fall.
 
 A face of the target is the face of its box *as written in the scene file*,
 carried by the target's current pose (so a tilted book's left face tilts with
 it). It counts as exposed when at least ``CheckParams.fraction`` of an
 ``grid x grid`` sample of its area is clear of every other object for
 ``clearance_mm`` along its outward normal: one ray per sample, cast with
-pybullet's rayTestBatch against the scene's objects only (the target and the
-effectors are in other collision groups and never block). Rays are cast both
+pybullet's rayTestBatch against the scene's other objects and, while an
+effector holds, the effector (a face under the cup or on the blade is not free);
+the target is in its own collision group and never blocks. Rays are cast both
 ways along each segment, because Bullet does not report a ray that starts
 inside a convex shape.
+
+:func:`fallen` says what fell after release: the target or any dynamic object
+whose lowest point sank more than the fall tolerance or that tipped over
+(``CheckParams.fall_*``), or a ``still`` object that moved (``still_mm`` /
+``still_deg``).
 """
 
 from __future__ import annotations
@@ -21,8 +27,8 @@ from analogy.frames import FACE_INDEX, scene_normals
 
 from . import geometry
 from ._bullet import p
-from .params import CheckParams
-from .world import SCENE_MASK, World
+from .params import M_PER_MM, CheckParams
+from .world import GROUP_EFFECTOR, SCENE_MASK, World
 
 #: Rays start this far inside the target's face (m), so a neighbour touching the
 #: face (or pressed a little into it) is crossed by the ray, not started in.
@@ -45,7 +51,7 @@ class Measures:
     moved        object -> (mm, degrees) its box centre moved / it turned since the file
     final_poses  object -> (position (3,), quaternion (x, y, z, w)): v' = R(q) v + position,
                  v as written in the scene file, scene units and scene frame
-    failures     which conditions failed: subset of ("exposed", "still", "dropped")
+    failures     which conditions failed: subset of ("exposed", "still")
     """
 
     success: bool
@@ -83,12 +89,16 @@ def face_rays(world: World, face: str, grid: int, clearance_m: float) -> tuple[n
     return points_m - inside * normal_now, points_m + clearance_m * normal_now
 
 
-def exposed_fraction(world: World, face: str, check: CheckParams) -> float:
-    """Fraction (0..1) of a target face that is clear for ``check.clearance_mm``."""
-    start, end = face_rays(world, face, check.grid, check.clearance_mm * 1e-3)
+def exposed_fraction(world: World, face: str, check: CheckParams, effectors: bool = False) -> float:
+    """Fraction (0..1) of a target face that is clear for ``check.clearance_mm``.
+
+    effectors: an effector in the world (fingertip, blade, the cup's stand-in) blocks too.
+    """
+    start, end = face_rays(world, face, check.grid, check.clearance_mm * M_PER_MM)
     starts = np.concatenate([start, end]).tolist()
     ends = np.concatenate([end, start]).tolist()
-    hits = p.rayTestBatch(starts, ends, collisionFilterMask=SCENE_MASK, physicsClientId=world.client)
+    mask = SCENE_MASK | GROUP_EFFECTOR if effectors else SCENE_MASK
+    hits = p.rayTestBatch(starts, ends, collisionFilterMask=mask, physicsClientId=world.client)
     hit = np.array([h[0] >= 0 for h in hits]).reshape(2, -1).any(axis=0)
     return float(1.0 - hit.mean())
 
@@ -106,10 +116,10 @@ def final_poses(world: World) -> dict:
     return poses
 
 
-def measure(world: World, check: CheckParams) -> Measures:
-    """Run the goal check on the world as it is now."""
+def measure(world: World, check: CheckParams, effectors: bool = False) -> Measures:
+    """Run the goal check on the world as it is now (effectors: they block the faces too)."""
     task = world.task
-    exposed = {face: _round(exposed_fraction(world, face, check), FRACTION_DIGITS) for face in task.expose}
+    exposed = {face: _round(exposed_fraction(world, face, check, effectors), FRACTION_DIGITS) for face in task.expose}
     moved = {}
     for body in world.bodies:
         mm, deg = world.moved(body)
@@ -135,11 +145,6 @@ def measure(world: World, check: CheckParams) -> Measures:
             parts.append(f"{name} moved {mm:.1f} mm / {deg:.1f} deg (limit {check.still_mm:g} mm / {check.still_deg:g} deg)")
             if "still" not in failures:
                 failures.append("still")
-    if world.target is not None:
-        drop_mm = (world.lowest_in_file(world.target) - world.lowest(world.target)) * world.scale * 1e3
-        if drop_mm > check.drop_mm:
-            parts.append(f"the target fell: its lowest point dropped {drop_mm:.1f} mm (limit {check.drop_mm:g} mm)")
-            failures.append("dropped")
     success = not failures
     if success:
         shown = ", ".join(f"{f} exposed {v:.2f} >= {fraction}" for f, v in exposed.items() if ok_faces[f])
@@ -147,3 +152,42 @@ def measure(world: World, check: CheckParams) -> Measures:
     else:
         reason = "; ".join(parts)
     return Measures(success, reason, exposed, moved, final_poses(world), tuple(failures))
+
+
+def fall_tolerance_mm(world: World, body, check: CheckParams) -> float:
+    """How far (mm) the lowest point of ``body`` may sink: see CheckParams.fall_*."""
+    heights = body.obj.vertices @ world.up
+    height_mm = float(heights.max() - heights.min()) * world.scale / M_PER_MM
+    floor_mm = min(check.fall_drop_mm, check.fall_scene_fraction * world.diagonal_m / M_PER_MM)
+    return max(floor_mm, check.fall_height_fraction * height_mm)
+
+
+def fallen(world: World, check: CheckParams) -> tuple[str, ...]:
+    """What fell, one reason per object, file order: empty when nothing did.
+
+    Every dynamic object: its lowest point may not be more than
+    :func:`fall_tolerance_mm` below where the file has it, and it may not have
+    tilted more than ``fall_tilt_deg`` (the angle between its up direction now and
+    in the file); a [task] still object may not have moved ``still_mm`` or turned
+    ``still_deg``.
+    """
+    reasons = []
+    still = set(world.task.still)
+    for body in world.bodies:
+        if body.static:
+            continue
+        role = "the target " + body.name if body is world.target else body.name
+        if body.name in still:
+            mm, deg = world.moved(body)
+            if mm >= check.still_mm or deg >= check.still_deg:
+                reasons.append(f"{role} moved {mm:.1f} mm / {deg:.1f} deg (still: limit {check.still_mm:g} mm / {check.still_deg:g} deg)")
+            continue
+        drop_mm = (world.lowest_in_file(body) - world.lowest(body)) * world.scale / M_PER_MM
+        rotation, _ = world.pose(body)
+        tilt = float(np.degrees(np.arccos(np.clip(float(world.up @ rotation @ world.up), -1.0, 1.0))))
+        limit = fall_tolerance_mm(world, body, check)
+        if drop_mm > limit:
+            reasons.append(f"{role} fell: its lowest point dropped {drop_mm:.1f} mm (limit {limit:.1f} mm)")
+        elif tilt > check.fall_tilt_deg:
+            reasons.append(f"{role} tipped over: tilted {tilt:.0f} deg (limit {check.fall_tilt_deg:g} deg)")
+    return tuple(reasons)

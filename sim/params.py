@@ -205,6 +205,18 @@ ACTION_RANGES = {
     "effector_mass_kg": (0.0, 50.0, False),
     "fingertip_friction": (0.0, 10.0, True),
     "blade_friction": (0.0, 10.0, True),
+    "accel_mm_s2": (1.0, 100000.0, True),
+    "stall_s": (0.0, 10.0, True),
+    "arm_stiffness_n_m": (0.0, 1e6, False),
+    "arm_rot_stiffness_nm_rad": (0.0, 1e5, False),
+    "wrist_inertia_kg_m2": (0.0, 100.0, False),
+    "cup_diameters_mm": (0.0, 500.0, False),
+    "vacuum_kpa": (0.0, 101.325, False),
+    "cup_safety_factor": (1.0, 100.0, True),
+    "cup_shear_mu": (0.0, 2.0, False),
+    "cup_conformance_mm": (0.0, 50.0, False),
+    "cup_height_mm": (0.0, 500.0, False),
+    "cup_letgo_s": (0.0, 1.0, True),
 }
 
 
@@ -214,6 +226,45 @@ def _range_message(name: str, value, low: float, high: float, inclusive: bool, u
         return None
     left = "[" if inclusive else "("
     return f"{name} must be in {left}{low:g}, {high:g}]{unit}, got {value!r}"
+
+
+@dataclass(frozen=True)
+class CupLimits:
+    """What a suction cup of one diameter holds (derived from :class:`ActionParams`).
+
+    diameter_mm    cup diameter
+    hold_n         pull-off force along the cup's axis: vacuum x area / safety factor
+    shear_n        sideways force: cup_shear_mu x hold_n (the makers' friction rule)
+    peel_nm        bending torque: the cup peels when one side of its lip lifts. The
+                   vacuum's resultant acts at the disc's centre and the lip hinges on the
+                   rim, so the seal carries at most hold x radius (the safety factor is
+                   already in hold).
+    twist_nm       torque about the cup's axis: friction mu x hold of a uniformly pressed
+                   disc acts at 2/3 of its radius: shear x 2 r / 3.
+    """
+
+    diameter_mm: float
+    hold_n: float
+    shear_n: float
+    peel_nm: float
+    twist_nm: float
+
+    def load(self, tension_n: float, shear_n: float, bending_nm: float, twist_nm: float) -> tuple[float, str]:
+        """(utilisation, what dominates): the cup is overloaded when the utilisation exceeds 1.
+
+        The makers' combined case: the sideways load is held by friction, so it costs
+        shear / mu of the vacuum force on top of the axial pull: (tension + shear x
+        hold / shear_n) / hold; a cup pressed onto the surface (tension < 0) gains no
+        sideways hold here. Peel and twist are checked on their own.
+        """
+        axial = (max(tension_n, 0.0) + shear_n * self.hold_n / self.shear_n) / self.hold_n
+        parts = (
+            (axial, f"pull-off {max(tension_n, 0.0):.1f} N + shear {shear_n:.1f} N "
+                    f"(holds {self.hold_n:.1f} N / {self.shear_n:.1f} N)"),
+            (bending_nm / self.peel_nm, f"peel torque {bending_nm:.3f} N m (holds {self.peel_nm:.3f} N m)"),
+            (twist_nm / self.twist_nm, f"twist {twist_nm:.3f} N m (holds {self.twist_nm:.3f} N m)"),
+        )  # fmt: skip
+        return max(parts, key=lambda part: part[0])
 
 
 @dataclass(frozen=True)
@@ -229,24 +280,48 @@ class ActionParams:
                        neighbours, and a face needs CheckParams.fraction (0.5) of its
                        area clear: a stroke of half the extent only just reaches
                        that, three quarters leaves a margin.
-    speed_mm_s         effector speed along the stroke (and the spatula's lift).
-    force_n            force limit of the drive (and of the pull attachment): the
-                       effector stops where the scene resists more than this.
+    speed_mm_s         cruising speed of the effector's set point along the stroke (and
+                       the lift): 250 mm/s, Universal Robots' default tool speed of
+                       ``movel`` (UR Script manual: v = 0.25 m/s).
+    accel_mm_s2        the set point speeds up and slows down at this rate (a trapezoidal
+                       profile per waypoint): 1200 mm/s^2, UR's default tool acceleration
+                       of ``movel`` (a = 1.2 m/s^2).
+    force_n            force limit of the arm, on the *length* of the force vector the
+                       effector applies (the impedance drive's force, known exactly: see
+                       sim.actions): 50 N, a light cobot's payload-class force (UR5e: 5 kg
+                       payload = 49 N; ISO/TS 15066 transient contact limits start at 65 N).
+                       The effector stalls where the scene resists more.
+    stall_s            a drive at its force limit stops advancing its set point; after this
+                       long stalled (0.5 s) it gives up the rest of the stroke, as a robot's
+                       force-limited move does instead of pressing on forever.
+    arm_stiffness_n_m  Cartesian stiffness of the impedance drive (3000 N/m): within KUKA
+                       LBR iiwa's Cartesian impedance range (0..5000 N/m translational,
+                       Sunrise.OS CartesianImpedanceControlMode) and Franka Emika's example
+                       controllers (up to 3000 N/m). Used as it is unless the body it drives
+                       is too light for a fixed-step explicit controller: then the stiffest
+                       stable one, m (IMPEDANCE_OMEGA_DT / dt)^2 (see sim.actions).
+    arm_rot_stiffness_nm_rad  rotational stiffness of the attitude hold (300 N m/rad, the
+                       iiwa's rotational maximum), with the same stability cap.
+                       Damping of both: critically damped for the driven mass / inertia
+                       (a controller choice, not a hardware figure).
+    wrist_inertia_kg_m2  rotational inertia the fingertip and blade carry (0.1 kg m^2): they
+                       are the tip of a wrist whose reflected motor inertia (rotor inertia
+                       ~1e-5 kg m^2 x gear ratio^2 of 100^2, harmonic-drive wrists) dominates
+                       their own.
     hold_s             after the stroke the effector holds still this long, then
-                       the goal is checked (a robot holds the object while another
-                       gripper takes it).
-    release_s          after the goal check the effector lets go; the scene settles
-                       this long and is measured again (reported, not decisive).
-    gap_mm             the fingertip / blade starts this far from the point.
+                       the goal is checked while it holds (a robot keeps the object where
+                       it is while another gripper takes it): ``held``.
+    release_s          then the effector lets go and the scene settles this long; the goal
+                       is checked again (``released``), and nothing may have fallen.
+    gap_mm             the fingertip / blade / cup starts this far from the point.
     approach_mm        free path behind the start pose (against the vector) that must
                        not cross a static object: the way the effector came in.
     overlap_mm         tolerance of the reachability tests: a start pose may touch
                        (overlap less than this) but not go into an object; a point
                        deeper than this inside another object is rejected.
-    attach_mm          pull: the attachment is made at the target's surface point
-                       nearest the given point, at most this far from it.
-    fingertip_radius_mm  push: radius of the spherical fingertip; pull: the gripper
-                       that must get to the point is a sphere of this radius too.
+    attach_mm          pull: the cup is put on the target's surface point nearest the
+                       given point, at most this far from it.
+    fingertip_radius_mm  push: radius of the spherical fingertip (5 mm: a finger pad).
     blade_thickness_mm, blade_edge_mm, bevel_mm
                        spatula: blade thickness, thickness at the leading edge, and
                        length of the bevel (the wedge from edge to full thickness).
@@ -258,9 +333,34 @@ class ActionParams:
     blade_width_mm     None = 0.8 x the target's extent across the vector, 10..120 mm.
     blade_length_mm    None = stroke + 40 mm.
     lift_mm            spatula: lift along up after the stroke.
-    effector_mass_kg   mass of the fingertip and of the blade.
+    effector_mass_kg   mass of the fingertip and of the blade (their weight is carried by
+                       the arm: compensated, not part of the drive's force).
     fingertip_friction, blade_friction   friction of the effectors (an effector of
                        friction a touches an object of friction b with sqrt(a * b)).
+
+    The pull is a suction cup (figures: vacuum-gripper makers' engineering notes, e.g.
+    Schmalz's holding-force formula and design examples; /work/shared/notes/effectors.md):
+
+    cup_diameters_mm   the cups the gripper can use, 10 / 20 / 30 / 40 mm; a trial uses the
+                       largest that fits flat on the target at the point.
+    vacuum_kpa         pressure difference under the cup: 60 kPa, the makers' rating point
+                       (60 % relative vacuum). Holding force F = vacuum x cup area.
+    cup_safety_factor  2.0: makers ask at least 1.5 on smooth dense surfaces and 2 or more on
+                       porous, rough or uneven ones (cardboard, paper, books, food packs),
+                       which is what the scenes hold. Rated hold = F / S (40 mm: 75.4 N / 2 =
+                       37.7 N; 10 mm: 2.4 N).
+    cup_shear_mu       the cup holds mu x rated hold sideways: 0.5, the makers' reference for
+                       dry wood, metal, glass, stone (0.2-0.3 wet, 0.1-0.3 oiled).
+    cup_conformance_mm how far the surface under the cup may depart from its plane: 2 mm, a
+                       bellows cup's lip give ("a few mm for bellows cups, under 1 mm for
+                       flat cups"); bellows cups are the makers' choice for mixed goods.
+    cup_height_mm      the cup and its fitting, as an obstacle along the surface normal (a
+                       1.5-fold bellows cup with its connector is about 25 mm tall).
+    cup_letgo_s        the cup lets go when the load it would have to carry exceeds its
+                       envelope (CupLimits.load) for longer than this: 5 steps of 1/240 s
+                       (~21 ms). A controller choice, not a hardware figure: one step over
+                       the limit is a single-step impulse of the contact solver; a seal that
+                       is overloaded for longer leaks and fails.
     """
 
     stroke_mm: float | None = None
@@ -287,18 +387,34 @@ class ActionParams:
     effector_mass_kg: float = 0.2
     fingertip_friction: float = 0.5
     blade_friction: float = 0.1
+    accel_mm_s2: float = 1200.0
+    stall_s: float = 0.5
+    arm_stiffness_n_m: float = 3000.0
+    arm_rot_stiffness_nm_rad: float = 300.0
+    wrist_inertia_kg_m2: float = 0.1
+    cup_diameters_mm: tuple = (10.0, 20.0, 30.0, 40.0)
+    vacuum_kpa: float = 60.0
+    cup_safety_factor: float = 2.0
+    cup_shear_mu: float = 0.5
+    cup_conformance_mm: float = 2.0
+    cup_height_mm: float = 25.0
+    cup_letgo_s: float = 5.0 / 240.0
 
     def validate(self) -> str | None:
         """A message saying what is wrong (a value outside its ACTION_RANGES range), or None."""
-        units = {"mm": " mm", "_s": " s", "_n": " N", "kg": " kg"}
+        units = {"_mm": " mm", "_s": " s", "_n": " N", "_kg": " kg", "_kpa": " kPa", "_s2": " mm/s^2", "_n_m": " N/m",
+                 "_rad": " N m/rad", "_m2": " kg m^2"}  # fmt: skip
         for name, (low, high, inclusive) in ACTION_RANGES.items():
             value = getattr(self, name)
             if value is None:
                 continue
             unit = " mm/s" if name == "speed_mm_s" else next((u for suffix, u in units.items() if name.endswith(suffix)), "")
-            message = _range_message(name, value, low, high, inclusive, unit)
-            if message:
-                return message + (" (or left out for automatic)" if name in ("stroke_mm", "blade_width_mm", "blade_length_mm") else "")
+            if isinstance(value, tuple) and not value:
+                return f"{name} must list at least one value"
+            for v in value if isinstance(value, tuple) else (value,):
+                message = _range_message(name, v, low, high, inclusive, unit)
+                if message:
+                    return message + (" (or left out for automatic)" if name in ("stroke_mm", "blade_width_mm", "blade_length_mm") else "")
         if self.stroke_min_mm > self.stroke_max_mm:
             return f"stroke_min_mm ({self.stroke_min_mm}) is larger than stroke_max_mm ({self.stroke_max_mm})"
         if self.blade_edge_mm > self.blade_thickness_mm:
@@ -317,6 +433,16 @@ class ActionParams:
             return float(self.stroke_mm)
         fraction = self.pull_stroke_fraction if op == "pull" else self.stroke_fraction
         return float(min(max(fraction * extent_mm, self.stroke_min_mm), self.stroke_max_mm))
+
+    def cups(self) -> tuple["CupLimits", ...]:
+        """The cups, largest first, with what each holds (see CupLimits)."""
+        out = []
+        for d in sorted(set(self.cup_diameters_mm), reverse=True):
+            radius_m = d * M_PER_MM / 2.0
+            hold = self.vacuum_kpa * 1e3 * math.pi * radius_m**2 / self.cup_safety_factor  # kPa -> Pa
+            shear = self.cup_shear_mu * hold
+            out.append(CupLimits(d, hold, shear, hold * radius_m, shear * 2.0 * radius_m / 3.0))
+        return tuple(out)
 
     @classmethod
     def from_task(cls, task, **overrides) -> "ActionParams":
@@ -337,10 +463,18 @@ class CheckParams:
     grid          rays per face side: grid x grid rays sample each face.
     still_mm, still_deg
                   every object of [task] still must move (its box centre) less
-                  than this and turn less than this.
-    drop_mm       the target must stay in the scene: its lowest point may not end
-                  more than this below where it started (50 mm: off a shelf is
-                  a fall, tilting in place is not).
+                  than this and turn less than this, while held and after release.
+    fall_drop_mm, fall_height_fraction, fall_scene_fraction
+                  nothing may fall: after release and settling, the lowest point of
+                  the target and of every dynamic object may end at most
+                  max(min(fall_drop_mm, fall_scene_fraction x the scene's diagonal),
+                  fall_height_fraction x the object's height) below where it started
+                  (20 mm, 5 %, 25 %: off a shelf is a fall, settling back onto it is
+                  not; the scene fraction keeps 20 mm from being a licence to fall in a
+                  micrometre scene, the height fraction scales it up for large objects).
+    fall_tilt_deg ... and may not end tipped over: its up direction more than this from
+                  where it pointed at the start (45 degrees: a box on its side, a book
+                  flat on its face; a spin about up is not a tilt).
     """
 
     fraction: float = 0.5
@@ -348,15 +482,23 @@ class CheckParams:
     grid: int = 8
     still_mm: float = 10.0
     still_deg: float = 10.0
-    drop_mm: float = 50.0
+    fall_drop_mm: float = 20.0
+    fall_height_fraction: float = 0.25
+    fall_scene_fraction: float = 0.05
+    fall_tilt_deg: float = 45.0
 
     def validate(self) -> str | None:
         """A message saying what is wrong, or None."""
         if not 0.0 < self.fraction <= 1.0:
             return f"fraction must be in (0, 1], got {self.fraction!r}"
-        for name in ("clearance_mm", "still_mm", "still_deg", "drop_mm"):
+        for name in ("clearance_mm", "still_mm", "still_deg", "fall_drop_mm", "fall_tilt_deg"):
             if not getattr(self, name) > 0:
                 return f"{name} must be > 0, got {getattr(self, name)!r}"
+        for name in ("fall_height_fraction", "fall_scene_fraction"):
+            if not 0.0 <= getattr(self, name) <= 1.0:
+                return f"{name} must be in [0, 1], got {getattr(self, name)!r}"
+        if not self.fall_tilt_deg <= 180.0:
+            return f"fall_tilt_deg must be at most 180, got {self.fall_tilt_deg!r}"
         if not (isinstance(self.grid, int) and 1 <= self.grid <= 64):
             return f"grid must be an integer 1..64, got {self.grid!r}"
         return None
@@ -412,6 +554,14 @@ def _pick(task, where: str, table: dict, cls, skip=()) -> dict:
 def _check_type(cls, name: str, value):
     """``value`` converted to the field's type, or a message saying why not."""
     default = next(f.default for f in fields(cls) if f.name == name)
+    if isinstance(default, tuple):  # a list of numbers, e.g. cup_diameters_mm
+        items = list(value) if isinstance(value, (list, tuple)) else [value]
+        if not items or len(items) > 16:
+            return None, f"{name} must be a list of 1 to 16 numbers, got {value!r}"
+        for item in items:
+            if isinstance(item, bool) or not isinstance(item, (int, float)) or not math.isfinite(item):
+                return None, f"{name} must be a list of numbers, got {value!r}"
+        return tuple(float(item) for item in items), None
     if isinstance(default, str):
         if not isinstance(value, str):
             return None, f"{name} must be a string, got {value!r}"
@@ -486,4 +636,4 @@ def _override(params, overrides: dict):
     return result
 
 
-__all__ = ["ACTION_RANGES", "M_PER_MM", "ActionParams", "CheckParams", "ObjectPhysics", "PhysicsParams"]
+__all__ = ["ACTION_RANGES", "M_PER_MM", "ActionParams", "CheckParams", "CupLimits", "ObjectPhysics", "PhysicsParams"]

@@ -4,12 +4,20 @@ One trial (:meth:`Verifier.trial` or :func:`verify`):
 
 1. the world is reset to the settled, untouched scene;
 2. the suggestion is planned and checked (:func:`sim.actions.plan`); a point
-   inside another object or an unreachable start gives a failed result
-   with ``stage == "rejected"`` and nothing is simulated;
-3. the effector is driven through its stroke, holds still for ``hold_s``, and
-   the goal is checked (:func:`sim.goal.measure`): this decides ``success``;
-4. the effector lets go, the scene settles for ``release_s`` and is measured
-   again (``released``; reported, not decisive).
+   inside another object, an unreachable start or a suction cup that fits
+   nowhere gives a failed result with ``stage == "rejected"`` and nothing is
+   simulated;
+3. the effector is driven through its stroke (force-limited, see
+   :mod:`sim.actions`), holds still for ``hold_s``, and the goal is checked
+   while it holds, the effector counting as an obstacle (``held``);
+4. the effector lets go, the scene settles for ``release_s`` and the goal is
+   checked again (``released``), and :func:`sim.goal.fallen` looks for anything
+   that fell or tipped over.
+
+Success = nothing fell, and the goal held at step 3 or at step 4;
+``decided_by`` says which ("held" first). Every trial reports
+``peak_force_n``, the largest force the drive applied (never more than
+``force_n``), and, for a pull, the cup and when it let go.
 
 Before the first trial the goal is checked on the untouched scene: a task
 without a goal raises NoGoalError, a goal that already holds raises
@@ -29,7 +37,7 @@ from analogy.task import require_goal
 
 from . import actions as _actions
 from .errors import GoalAlreadyMetError
-from .goal import Measures, measure
+from .goal import Measures, fallen, measure
 from .params import ActionParams, CheckParams, PhysicsParams
 from .world import World
 
@@ -38,17 +46,24 @@ from .world import World
 class TrialResult:
     """The outcome of one trial.
 
-    success, reason  the goal check at the end of the stroke (while holding)
-    exposed          face -> clear fraction, the task's expose faces
-    moved            object -> (mm, degrees) since the scene file, every object
-    final_poses      object -> (position (3,), quaternion (4,) x y z w), every object:
+    success, reason  the verdict: nothing fell and the goal held while held or after release
+    exposed          face -> clear fraction, the task's expose faces, at the end of the
+                     stroke while the effector holds (it blocks faces too)
+    moved            object -> (mm, degrees) since the scene file, every object, then
+    final_poses      object -> (position (3,), quaternion (4,) x y z w), every object, then:
                      v' = R(q) v + position for v as written in the scene file,
                      scene units and scene frame
-    released         the same measures after letting go and settling (Measures)
+    after_release    the same measures after letting go and settling (Measures)
+    held, released   the goal held at the end of the stroke / after release (bool)
+    decided_by       "held", "released" or "" (failed)
+    fell             what fell or tipped over after release (reasons, file order)
+    peak_force_n     largest length of the drive's force over the trial (N)
+    peak_contact_n   largest contact force of the effector on the target (N)
+    stalled_s        seconds the drive stood at its force limit; stopped: it gave up the stroke
+    cup_mm           pull: diameter of the cup used (0 otherwise); let_go: when and why it let go
     op, point, vector  the suggestion (scene units and frame)
     stage            "simulated", or "rejected" when it failed before simulating
-    failures         the failed conditions: subset of ("exposed", "still", "dropped"),
-                     or ("rejected",)
+    failures         the failed conditions: subset of ("exposed", "still", "fell"), or ("rejected",)
     stroke_mm        the stroke used (0 when rejected)
     steps            physics steps simulated
     wall_s           wall-clock seconds of the trial (not part of to_dict)
@@ -59,7 +74,7 @@ class TrialResult:
     exposed: dict
     moved: dict
     final_poses: dict
-    released: Measures
+    after_release: Measures
     op: str = ""
     point: tuple = ()
     vector: tuple = ()
@@ -67,14 +82,55 @@ class TrialResult:
     failures: tuple = ()
     stroke_mm: float = 0.0
     steps: int = 0
+    held: bool = False
+    released: bool = False
+    decided_by: str = ""
+    fell: tuple = ()
+    peak_force_n: float = 0.0
+    peak_contact_n: float = 0.0
+    stalled_s: float = 0.0
+    stopped: bool = False
+    cup_mm: float = 0.0
+    let_go: str = ""
     wall_s: float = field(default=0.0, compare=False)
 
     def to_dict(self) -> dict:
-        """{"success", "reason", "exposed", "moved", "final_poses", "released"}; released
-        holds success, reason, exposed, moved and final_poses after letting go."""
-        main = Measures(self.success, self.reason, self.exposed, self.moved, self.final_poses).to_dict()
-        main["released"] = self.released.to_dict()
+        """JSON-ready: success, reason, held, released, decided_by, peak_force_n, exposed, moved,
+        final_poses, after_release (success, reason, exposed, moved, final_poses), then the
+        effector's record (peak_contact_n, stalled_s, stopped, cup_mm, let_go, fell)."""
+        main = {"success": self.success, "reason": self.reason, "held": self.held, "released": self.released,
+                "decided_by": self.decided_by, "peak_force_n": self.peak_force_n}  # fmt: skip
+        state = Measures(self.success, self.reason, self.exposed, self.moved, self.final_poses).to_dict()
+        main.update({k: state[k] for k in ("exposed", "moved", "final_poses")})
+        main["after_release"] = self.after_release.to_dict()
+        main.update(peak_contact_n=self.peak_contact_n, stalled_s=self.stalled_s, stopped=self.stopped,
+                    cup_mm=self.cup_mm, let_go=self.let_go, fell=list(self.fell))  # fmt: skip
         return main
+
+
+def verdict(held: Measures, released: Measures, fell: tuple, let_go: str) -> tuple[bool, str, str, tuple]:
+    """(success, reason, decided_by, failures) of a trial from its two goal checks and what fell."""
+    failures = []
+    if fell:
+        failures.append("fell")
+    if not (held.success or released.success):
+        failures.extend(f for f in held.failures if f not in failures)
+    success = not failures
+    decided_by = ("held" if held.success else "released") if success else ""
+    if success:
+        reason = (f"goal reached while held: {held.reason.removeprefix('goal reached: ')}" if decided_by == "held"
+                  else f"goal reached after release: {released.reason.removeprefix('goal reached: ')}")  # fmt: skip
+    else:
+        parts = []
+        if fell:
+            parts.append("fell: " + "; ".join(fell))
+        if not (held.success or released.success):
+            parts.append(f"while held: {held.reason}")
+            parts.append(f"after release: {released.reason}")
+        reason = "; ".join(parts)
+    if let_go:
+        reason += f" ({let_go})"
+    return success, reason, decided_by, tuple(failures)
 
 
 class Verifier:
@@ -151,21 +207,23 @@ class Verifier:
             )  # fmt: skip
         effector = _actions.attach(world, planned, params)
         try:
-            steps = _actions.drive(world, effector, planned, params)
-            hold = _steps(params.hold_s, world)
-            world.step(hold)
-            goal = measure(world, self.check)
+            record = _actions.drive(world, effector, planned, params)
+            goal = measure(world, self.check, effectors=True)
         finally:  # never leave an effector in the world: the next reset expects none
             _actions.release(world, effector)
         settle = _steps(params.release_s, world)
         world.step(settle)
-        released = measure(world, self.check)
+        after = measure(world, self.check)
+        fell = fallen(world, self.check)
+        success, reason, decided_by, failures = verdict(goal, after, fell, record.let_go)
         return TrialResult(
-            goal.success, goal.reason, goal.exposed, goal.moved, goal.final_poses, released,
-            failures=goal.failures, stroke_mm=round(planned.stroke_mm, 6), steps=steps + hold + settle,
-            wall_s=time.perf_counter() - start, **suggestion,
+            success, reason, goal.exposed, goal.moved, goal.final_poses, after,
+            failures=failures, stroke_mm=round(planned.stroke_mm, 6), steps=record.steps + settle,
+            held=goal.success, released=after.success, decided_by=decided_by, fell=fell,
+            peak_force_n=record.peak_force_n, peak_contact_n=record.peak_contact_n, stalled_s=record.stalled_s,
+            stopped=record.stopped, cup_mm=planned.cup.diameter_mm if planned.cup is not None else 0.0,
+            let_go=record.let_go, wall_s=time.perf_counter() - start, **suggestion,
         )  # fmt: skip
-
 
     def run(self, suggestions, actions: ActionParams | None = None) -> list[TrialResult]:
         """Trials of many suggestions, each an (op, point, vector) triple, in order."""

@@ -141,10 +141,18 @@ def test_teach_verify_needs_a_goal(capsys, tmp_path):
 
 SHIPPED = sorted(p.stem for p in SCENES.glob("*.toml"))
 
+#: Shipped scenes where no operation reaches the goal under the honest physics (issue 8): box-corner-3's
+#: 10.8 kg box in its corner cannot be freed by a 50 N arm or a 40 mm cup (a sweep of 270 trials per
+#: operation found nothing; knowledge/teach/box-corner-3.answers).
+NOTHING_WORKS = {"box-corner-3"}
+
 
 @pytest.mark.parametrize("name", SHIPPED)
 def test_solve_verify_on_every_shipped_scene_with_the_shipped_knowledge(capsys, name):
     code, out, err = cli(capsys, "solve", SCENES / f"{name}.obj", "--verify", "--json", "--quiet")
+    if name in NOTHING_WORKS:
+        assert code == 1 and not any(r for r in json.loads(out)["result"].values()), err
+        return
     assert code == 0, err
     data = json.loads(out)
     successes = {op: r for op, r in data["result"].items() if r is not None}

@@ -1,7 +1,10 @@
-"""Every example of the shipped knowledge base passes its own scene's physics check."""
+"""The shipped knowledge base's examples on their own scenes' physics check: each taught operation
+passes, except those listed in FAILS, which fail under the honest physics (issue 8) and say so
+in their knowledge/teach/*.answers file."""
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import pytest
@@ -14,6 +17,20 @@ from sim import Verifier
 from tests.conftest import ROOT, SCENES
 
 EXAMPLES = sorted((ROOT / "knowledge" / "examples").glob("*.toml"))
+ANSWERS = ROOT / "knowledge" / "teach"
+
+#: Taught operations that fail on their own scene under the honest physics: a simulated sweep
+#: found no replacement, so the original's answer is kept and its answers file says why.
+FAILS = {
+    ("books-shelf-2", "spatula"): "the blade on the bottom face covers it: 0.25 exposed",
+    ("box-corner-2", "push"): "the fingertip stalls at 50 N: 0.12 exposed",
+    ("box-corner-3", "pull"): "10.8 kg against the walls: the 40 mm cup lets go",
+    ("boxes-shelf-2", "pull"): "7.5 kg: the 40 mm cup lets go in shear",
+    ("pizza-boxes-freezer", "push"): "nothing freed: 0.00 exposed",
+    ("pizza-boxes-freezer", "spatula"): "the blade stalls at 50 N under 2.7 kg",
+    ("pizza-boxes-freezer-2", "push"): "the fingertip stalls at 50 N",
+    ("pizza-boxes-freezer-2", "spatula"): "the blade stalls at 50 N under 2.7 kg",
+}
 
 
 def test_every_shipped_scene_is_taught():
@@ -34,4 +51,11 @@ def test_shipped_example_succeeds_on_its_own_scene(path: Path):
         for op, o in taught.items():
             point = closest_surface_points(o.point[None], target.vertices, target.faces)[0]
             result = verifier.trial(op, point, o.vector)
-            assert result.success, f"{example.scene} {op}: {result.reason}"
+            assert result.peak_force_n <= verifier.actions.force_n * 1.05
+            if (example.scene, op) in FAILS:
+                assert not result.success, f"{example.scene} {op} passes now: take it off FAILS and its answers file's note"
+                text = (ANSWERS / f"{example.scene}.answers").read_text()
+                section = re.split(r"^# (?:push|pull|spatula|save)$", text.split(f"# {op}\n", 1)[1], flags=re.M)[0]
+                assert "honest physics: FAILS on its own scene" in section
+            else:
+                assert result.success, f"{example.scene} {op}: {result.reason}"

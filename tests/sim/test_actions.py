@@ -22,16 +22,18 @@ def test_pulling_a_box_away_from_its_wall_exposes_the_wall_side(wall_verifier):
     result = wall_verifier.trial("pull", [100, 50, 0], [1, 0, 0])  # grip the free right face, pull right
     assert result.success, result.reason
     assert result.exposed["left"] == 1.0
-    assert result.reason.startswith("goal reached: left exposed 1.00 >= 0.50")
-    assert result.moved["Box"][0] == pytest.approx(75.0, abs=2.0)  # pull stroke = 0.75 x 100 mm
-    assert result.stroke_mm == 75.0
+    assert result.reason.startswith("goal reached while held: left exposed 1.00 >= 0.50")
+    # pull stroke = 0.75 x 100 mm; the impedance drive lags its set point by friction / K (3 N / 2444 N/m ~ 1 mm)
+    assert result.moved["Box"][0] == pytest.approx(75.0, abs=2.0)
+    assert result.stroke_mm == 75.0 and result.cup_mm == 40.0 and result.held and result.released
 
 
 def test_pushing_a_box_into_its_wall_exposes_nothing(wall_verifier):
     result = wall_verifier.trial("push", [100, 50, 0], [-1, 0, 0])
     assert not result.success
-    assert result.reason == "no face exposed: left 0.00 < 0.50"
+    assert result.reason == "while held: no face exposed: left 0.00 < 0.50; after release: no face exposed: left 0.00 < 0.50"
     assert result.moved["Box"][0] < 1.0  # the force limit stops the fingertip at the wall
+    assert result.stalled_s > 0.0 and 49.0 <= result.peak_force_n <= 50.0 * 1.05  # it stalled at the limit
     assert result.stage == "simulated" and result.steps > 0
 
 
@@ -39,11 +41,16 @@ def test_spatula_slides_under_a_free_box_and_lifts_it():
     scene, task = make([floor(), box("Box", [0, 0, -50], [100, 60, 50])], static=("Floor",), target="Box", expose=("bottom",))
     with Verifier(scene, task) as verifier:
         edges = (([100, 0, 0], [-1, 0, 0]), ([50, 0, 50], [0, 0, -1]), ([0, 0, 0], [1, 0, 0]), ([50, 0, -50], [0, 0, 1]))
+        successes = 0
         for point, vector in edges:  # under each bottom edge, towards the box
             result = verifier.trial("spatula", point, vector)
-            assert result.success, (point, result.reason)
-            assert result.moved["Box"][0] < 30.0  # lifted and tilted, not shoved away
-            assert not result.released.success  # let go, it falls back onto the floor
+            successes += result.success
+            assert 5.0 < result.moved["Box"][1] < 45.0, (point, result.moved)  # lifted and tilted on the blade
+            assert result.moved["Box"][0] < 60.0  # carried along a little, not shoved off
+            assert result.peak_force_n <= 50.0 * 1.05
+            assert not result.after_release.success  # let go, it falls back onto the floor
+        # the blade on the box's bottom is an obstacle too: the exposed share is what sticks out beside it
+        assert successes >= 2
 
 
 def test_pushing_the_middle_book_sideways_moves_its_neighbour_and_fails_still():
@@ -51,9 +58,9 @@ def test_pushing_the_middle_book_sideways_moves_its_neighbour_and_fails_still():
     for i, (name, height) in enumerate((("Left", 180), ("Book", 240), ("Right", 180))):
         objects.append(box(name, [-60 + 40 * i, 0, -75], [-20 + 40 * i, height, 75]))
     scene, task = make(objects, static=("Shelf",), target="Book", expose=("left", "right"), mode="all", still=("Left", "Right"))
-    with Verifier(scene, task) as verifier:
-        result = verifier.trial("push", [-20, 220, 0], [1, 0, 0])  # above the left book, push right
-    assert not result.success
+    with Verifier(scene, task) as verifier:  # above the left book, push right
+        result = verifier.trial("push", [-20, 220, 0], [1, 0, 0], verifier.actions.with_overrides(stroke_mm=40))
+    assert not result.success and "still" in result.failures
     assert "Right moved" in result.reason and "(limit 10 mm / 10 deg)" in result.reason
     mm, deg = result.moved["Right"]
     assert mm >= 10.0 or deg >= 10.0
@@ -111,8 +118,8 @@ def lipped():
     [
         ("push", [120, 50, 0], [-1, 0, 0], "the point (120, 50, 0) lies 5.0 mm inside Lip"),
         ("push", [100, 50, 0], [-1, 0, 0], "the fingertip cannot reach the point: 5 mm before its start"),
-        ("pull", [100, 50, 0], [1, 0, 0], "the gripper cannot reach the point"),
-        ("pull", [0, 50, 0], [1, 0, 0], "the gripper's start position overlaps static Wall by 12.0 mm"),
+        ("pull", [100, 50, 0], [1, 0, 0], "suction cup's start position overlaps static Lip by 12.0 mm"),
+        ("pull", [0, 50, 0], [1, 0, 0], "the 10 mm suction cup's start position overlaps static Wall by 18.0 mm"),
         ("pull", [150, 50, 0], [1, 0, 0], "the pull point (150, 50, 0) is 50.0 mm from Box's surface (limit 5 mm)"),
         ("spatula", [100, 0, 0], [-1, 0, 0], "the blade's start position overlaps static Lip"),
         ("push", [50, 100, 0], [0, 1, 0], "does not point into Box at (50, 100, 0)"),
@@ -126,7 +133,8 @@ def test_bad_suggestions_fail_before_simulating_with_a_reason(lipped, op, point,
     assert result.stage == "rejected" and result.steps == 0
     assert reason in result.reason
     assert result.moved["Box"][0] < 0.5  # nothing happened
-    assert result.released.exposed == result.exposed
+    assert result.after_release.exposed == result.exposed
+    assert result.peak_force_n == 0.0 and not result.held and not result.released
 
 
 def test_the_way_in_from_above_is_free(lipped):
@@ -149,5 +157,5 @@ def test_a_target_pushed_off_its_table_has_fallen():
     with Verifier(scene, task) as verifier:
         result = verifier.trial("push", [40, 30, 0], [1, 0, 0], verifier.actions.with_overrides(stroke_mm=100))
     assert not result.success
-    assert result.failures == ("dropped",)  # its bottom may well face up now: it fell, that decides
-    assert "the target fell: its lowest point dropped 30" in result.reason and "(limit 50 mm)" in result.reason
+    assert result.failures == ("fell",)  # its bottom may well face up now: it fell, that decides
+    assert "the target Box fell: its lowest point dropped 300.0 mm (limit 20.0 mm)" in result.reason

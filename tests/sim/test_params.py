@@ -19,7 +19,11 @@ def test_defaults_are_documented_values():
     physics, actions, check = PhysicsParams(), ActionParams(), CheckParams()
     assert (physics.density, physics.friction, physics.time_step_s) == (600.0, 0.5, 1.0 / 240.0)
     assert (actions.stroke_mm, actions.stroke_fraction, actions.force_n, actions.fingertip_radius_mm) == (None, 0.5, 50.0, 5.0)
-    assert (check.fraction, check.clearance_mm, check.still_mm, check.still_deg, check.drop_mm) == (0.5, 10.0, 10.0, 10.0, 50.0)
+    assert (check.fraction, check.clearance_mm, check.still_mm, check.still_deg) == (0.5, 10.0, 10.0, 10.0)
+    assert (check.fall_drop_mm, check.fall_height_fraction, check.fall_scene_fraction, check.fall_tilt_deg) == (20.0, 0.25, 0.05, 45.0)
+    assert (actions.cup_diameters_mm, actions.vacuum_kpa, actions.cup_safety_factor, actions.cup_shear_mu) == (
+        (10.0, 20.0, 30.0, 40.0), 60.0, 2.0, 0.5)
+    assert (actions.speed_mm_s, actions.accel_mm_s2, actions.arm_stiffness_n_m) == (250.0, 1200.0, 3000.0)
     for params in (physics, actions, check):
         assert params.validate() is None
 
@@ -99,3 +103,13 @@ def test_stroke_is_a_fraction_of_the_extent_clamped():
     assert params.stroke_for(10.0) == params.stroke_min_mm
     assert params.stroke_for(1000.0) == params.stroke_max_mm
     assert params.with_overrides(stroke_mm=33).stroke_for(1000.0) == 33.0
+
+
+def test_cup_diameters_are_a_list_from_the_task_file_and_checked():
+    assert ActionParams.from_task(_task(actions={"cup_diameters_mm": [15, 25]})).cup_diameters_mm == (15.0, 25.0)
+    with pytest.raises(TaskFileError, match="cup_diameters_mm must be a list of numbers"):
+        ActionParams.from_task(_task(actions={"cup_diameters_mm": ["big"]}))
+    with pytest.raises(TaskFileError, match=r"cup_diameters_mm must be in \(0, 500\] mm"):
+        ActionParams.from_task(_task(actions={"cup_diameters_mm": [10, -5]}))
+    with pytest.raises(BadValueError, match="vacuum_kpa must be in"):
+        ActionParams().with_overrides(vacuum_kpa=200.0)

@@ -14,64 +14,77 @@ from .conftest import SCENES, SHIPPED, load_shipped
 SETTLE_MM, SETTLE_DEG = 0.5, 0.5
 
 #: Per shipped scene and operation, a suggestion (point, vector; scene units and frame) that
-#: reaches the scene's goal: the best of a search over face centres and edge points x the 18
-#: axis and diagonal directions, ranked by how many of 12 jittered variants (point +-3 mm per
-#: axis, vector +-0.08 noise) also pass. Operations without an entry found nothing that works.
-#: These are the candidates for the taught knowledge.
+#: reaches the scene's goal under the honest physics (force-vector limits, the suction cup,
+#: nothing may fall): the earlier table's entries that still pass, and otherwise the shipped
+#: knowledge's (knowledge/teach/*.answers say where it was replaced by a simulated sweep's
+#: action). Comments: exposed fractions while held and the drive's peak force.
 SUGGESTIONS = {
-    "books-shelf": {
-        "pull": ([20, 100, 170.75], [0, 1, 1]),  # 1.00 exposed; 12/12 of jittered variants pass
-    },
     "books-shelf-2": {
-        "pull": ([20, 50, 170.75], [0, 1, 0]),  # 1.00 exposed; 12/12 of jittered variants pass
-        "spatula": ([20, 10, 245.75], [0, 0, -1]),  # 0.75 exposed; 6/12 of jittered variants pass
+        "pull": ([20, 50, 170.75], [0, 1, 0]),  # bottom 1.00 exposed, peak 8.0 N
+        # spatula: nothing known works (the sweep found nothing)
     },
-    "box-corner": {
-        "pull": ([-70, 80, 749.88], [-1, 0, 1]),  # 1.00 exposed; 11/12 of jittered variants pass
+    "books-shelf": {
+        "pull": ([20, 100, 170.75], [0, 1, 1]),  # left 0.88, right 0.88 exposed, peak 8.0 N
     },
     "box-corner-2": {
-        "push": ([-370, -175, 449.88], [1, 1, 0]),  # 0.88 exposed; 10/12 of jittered variants pass
-        "pull": ([-70, -170, 449.88], [0, 1, 0]),  # 1.00 exposed; 12/12 of jittered variants pass
-        "spatula": ([-70, -220, 749.88], [0, 0, -1]),  # 0.62 exposed; 10/12 of jittered variants pass
+        # push: nothing known works (the sweep found nothing)
+        "pull": ([-70, -170, 449.88], [0, 1, 0]),  # bottom 1.00 exposed, peak 11.0 N
+        "spatula": ([-70, -220, 749.88], [0, 0, -1]),  # bottom 0.56 exposed, peak 29.7 N
     },
     "box-corner-3": {
-        "pull": ([205, 80, 749.88], [-1, 1, 0]),  # 1.00 exposed; 12/12 of jittered variants pass
+        # pull: nothing known works (the sweep found nothing)
     },
-    "boxes-shelf": {
-        "push": ([85, 110, 155], [-1, 0, 1]),  # 1.00 exposed; 11/12 of jittered variants pass
-        "pull": ([-40, 210, 155], [1, 0, 1]),  # 1.00 exposed; 12/12 of jittered variants pass
+    "box-corner": {
+        "pull": ([-70.0, -100.0, 749.88], [0.0, 0.0, 1.0]),  # back 1.00, right 0.00 exposed, peak 32.0 N
     },
     "boxes-shelf-2": {
-        "pull": ([17.593, 160, 270], [1, 1, 0]),  # 0.92 exposed; 12/12 of jittered variants pass
-        "spatula": ([-232.407, 110, 145], [1, 0, 0]),  # 0.62 exposed; 10/12 of jittered variants pass
+        # pull: nothing known works (the sweep found nothing)
+        "spatula": ([267.593, 130.0, 145.0], [-1.0, -0.0, -0.0]),  # bottom 0.50 exposed, peak 50.0 N
     },
-    "bread": {
-        "pull": ([20, 118, 140], [0, 1, 1]),  # 1.00 exposed; 12/12 of jittered variants pass
+    "boxes-shelf": {
+        "push": ([85, 110, 155], [-1, 0, 1]),  # back 1.00 exposed, peak 17.9 N
+        "pull": ([-40.0, 210.0, 155.0], [0.0, 1.0, 0.0]),  # back 0.81 exposed, peak 27.6 N
     },
     "bread-2": {
-        "push": ([-140, 68, 140], [0, 1, -1]),  # 0.75 exposed; 10/12 of jittered variants pass
-        "pull": ([-140, 70, 80], [1, 1, 0]),  # 1.00 exposed; 12/12 of jittered variants pass
+        "push": ([-80.0, 60.0, 80.0], [-1.0, 2.0, 0.0]),  # bottom 0.75 exposed, peak 41.0 N
+        "pull": ([-176.0, 70.0, 44.0], [0.0, 1.0, 0.0]),  # bottom 1.00 exposed, peak 2.6 N
     },
-    "cans-shelf": {
-        "push": ([20, 85, 150], [0, -1, -1]),  # 1.00 exposed; 11/12 of jittered variants pass
-        "pull": ([20, 160, 120], [0, 1, 1]),  # 1.00 exposed; 12/12 of jittered variants pass
-        "spatula": ([20, 10, 150], [0, 0, -1]),  # 0.72 exposed; 10/12 of jittered variants pass
+    "bread": {
+        "pull": ([20.0, 106.0, 140.0], [0.0, 0.0, 1.0]),  # right 0.75, left 0.75 exposed, peak 1.4 N
     },
     "cans-shelf-2": {
-        "push": ([20, 160, 90], [0, 0, 1]),  # 1.00 exposed; 11/12 of jittered variants pass
-        "pull": ([20, 310, 120], [0, 1, 1]),  # 1.00 exposed; 12/12 of jittered variants pass
-        "spatula": ([20, 160, 150], [0, 0, -1]),  # 0.92 exposed; 7/12 of jittered variants pass
+        "push": ([20.0, 235.0, 150.0], [0.0, 0.0, -1.0]),  # left 0.67, right 0.80 exposed, peak 3.3 N
+        "pull": ([20, 310, 120], [0, 1, 1]),  # left 1.00, right 1.00 exposed, peak 3.4 N
+        "spatula": ([20, 160, 150], [0, 0, -1]),  # left 0.94, right 0.94 exposed, peak 6.2 N
     },
-    "pizza-boxes-freezer": {
-        "push": ([-250, 5, 300], [0, 1, -1]),  # 0.88 exposed; 10/12 of jittered variants pass
-        "pull": ([-250, 10, 150], [1, 1, 0]),  # 1.00 exposed; 12/12 of jittered variants pass
-        "spatula": ([-250, -40, 300], [0, 0, -1]),  # 0.75 exposed; 6/12 of jittered variants pass
+    "cans-shelf": {
+        "push": ([20, 85, 150], [0, -1, -1]),  # left 1.00, right 0.88 exposed, peak 4.7 N
+        "pull": ([20, 160, 120], [0, 1, 1]),  # left 1.00, right 1.00 exposed, peak 3.2 N
+        "spatula": ([20, 10, 150], [0, 0, -1]),  # left 0.73, right 0.73 exposed, peak 6.8 N
     },
     "pizza-boxes-freezer-2": {
-        "push": ([-550, 85, 300], [0, 1, -1]),  # 0.88 exposed; 10/12 of jittered variants pass
-        "pull": ([-550, 110, 150], [1, 1, 0]),  # 1.00 exposed; 12/12 of jittered variants pass
-        "spatula": ([-550, 60, 300], [0, 0, -1]),  # 0.75 exposed; 9/12 of jittered variants pass
+        # push: nothing known works (the sweep found nothing)
+        "pull": ([-550, 110, 150], [1, 1, 0]),  # bottom 1.00 exposed, peak 31.8 N
+        # spatula: nothing known works (the sweep found nothing)
     },
+    "pizza-boxes-freezer": {
+        # push: nothing known works (the sweep found nothing)
+        "pull": ([-250.0, 10.0, 150.0], [0.0, 1.0, 0.0]),  # bottom 1.00 exposed, peak 33.1 N
+        # spatula: nothing known works (the sweep found nothing)
+    },
+}
+
+#: Operations of the earlier table that no longer reach the goal under the honest physics, and
+#: for which the sweep (faces x 9 face points x 5 directions) found nothing: (point, vector, why).
+NO_LONGER = {
+    ("books-shelf-2", "spatula"): ([20, 10, 245.75], [0, 0, -1], "the blade on the bottom covers it: 0.25 exposed"),
+    ("box-corner-2", "push"): ([-370, -175, 449.88], [1, 1, 0], "stalls at 50 N: 0.12 exposed"),
+    ("box-corner-3", "pull"): ([205, 80, 749.88], [-1, 1, 0], "10.8 kg: the 40 mm cup's shear (18.8 N) gives way"),
+    ("boxes-shelf-2", "pull"): ([17.593, 160, 270], [1, 1, 0], "7.5 kg: the cup lets go (shear 28 N > 18.8 N)"),
+    ("pizza-boxes-freezer", "push"): ([-250, 5, 300], [0, 1, -1], "0.00 exposed"),
+    ("pizza-boxes-freezer", "spatula"): ([-250, -40, 300], [0, 0, -1], "stalls at 50 N under 2.7 kg"),
+    ("pizza-boxes-freezer-2", "push"): ([-550, 85, 300], [0, 1, -1], "stalls at 50 N"),
+    ("pizza-boxes-freezer-2", "spatula"): ([-550, 60, 300], [0, 0, -1], "stalls at 50 N under 2.7 kg"),
 }
 
 def _ids(paths):
@@ -103,6 +116,18 @@ def test_shipped_goal_fails_untouched_and_the_known_actions_reach_it(path):
             result = verifier.trial(op, point, vector)
             assert result.success, f"{path.stem} {op}: {result.reason}"
             assert result.stage == "simulated"
+            assert result.peak_force_n <= verifier.actions.force_n * 1.05
+
+
+@pytest.mark.parametrize("key", sorted(NO_LONGER), ids=["-".join(k) for k in sorted(NO_LONGER)])
+def test_suggestions_that_passed_under_the_old_physics_fail_under_the_honest_one(key):
+    name, op = key
+    point, vector, _why = NO_LONGER[key]
+    scene, task = load_shipped(SCENES / f"{name}.toml")
+    with Verifier(scene, task) as verifier:
+        result = verifier.trial(op, point, vector)
+    assert not result.success and result.stage == "simulated", result.reason
+    assert result.peak_force_n <= verifier.actions.force_n * 1.05
 
 
 def test_known_suggestions_cover_every_shipped_scene():
@@ -118,6 +143,7 @@ def test_determinism_on_a_shipped_scene():
     scene, task = load_shipped(path)
     known = SUGGESTIONS["books-shelf-2"]
     suggestions = [(op, *known[op]) for op in sorted(known)] + [("push", [20, 30, 245.75], [0, 0, -1])]
+    suggestions.append(("spatula", *NO_LONGER[("books-shelf-2", "spatula")][:2]))
     with Verifier(scene, task) as verifier:
         reused = [json.dumps(verifier.trial(*s).to_dict()) for s in suggestions]
     fresh = []

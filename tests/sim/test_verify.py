@@ -29,8 +29,13 @@ def test_to_dict_has_exactly_the_documented_keys(wall_box):
     with Verifier(scene, task) as verifier:
         result = verifier.trial("pull", [100, 50, 0], [1, 0, 0])
     data = result.to_dict()
-    assert list(data) == ["success", "reason", "exposed", "moved", "final_poses", "released"]
-    assert list(data["released"]) == ["success", "reason", "exposed", "moved", "final_poses"]
+    assert list(data) == [
+        "success", "reason", "held", "released", "decided_by", "peak_force_n", "exposed", "moved", "final_poses",
+        "after_release", "peak_contact_n", "stalled_s", "stopped", "cup_mm", "let_go", "fell",
+    ]  # fmt: skip
+    assert list(data["after_release"]) == ["success", "reason", "exposed", "moved", "final_poses"]
+    assert data["held"] is True and data["released"] is True and data["decided_by"] == "held"
+    assert 0.0 < data["peak_force_n"] <= 50.0 and data["cup_mm"] == 40.0 and data["let_go"] == "" and data["fell"] == []
     assert list(data["exposed"]) == ["left"]
     assert list(data["moved"]) == ["Floor", "Wall", "Box"]
     assert set(data["final_poses"]["Box"]) == {"position", "quaternion"}
@@ -54,7 +59,7 @@ def test_final_pose_moves_the_file_vertices_onto_the_body(wall_box):
         half_stroke = verifier.actions.with_overrides(pull_stroke_fraction=0.5)
         result = verifier.trial("pull", [50, 100, 0], [1, 1, 0], actions=half_stroke)  # tilts the box
         world = verifier.world
-        position, quaternion = result.released.final_poses["Box"]  # the world holds the released state now
+        position, quaternion = result.after_release.final_poses["Box"]  # the world holds the released state now
         rotation = geometry.matrix_from_quaternion(quaternion)
         got_r, got_t = world.pose(world.body("Box"))
         np.testing.assert_allclose(rotation, got_r, atol=1e-8)
@@ -63,7 +68,7 @@ def test_final_pose_moves_the_file_vertices_onto_the_body(wall_box):
         body = world.body("Box")
         com = np.asarray(p.getBasePositionAndOrientation(body.uid, physicsClientId=world.client)[0]) / world.scale
         np.testing.assert_allclose(rotation @ body.center + np.asarray(position), com, atol=1e-4)
-        assert result.moved["Box"][1] > 1.0
+        assert result.moved["Box"][0] > 10.0 and result.moved["Box"][1] < 1.0  # pulled; the cup holds its attitude
 
 
 def test_same_inputs_same_bytes_fresh_and_reset_worlds(wall_box):
@@ -103,7 +108,8 @@ def test_determinism_with_a_concave_decomposed_object():
         with Verifier(scene, task) as verifier:
             fresh.append(verifier.trial(*suggestion).to_dict())
     assert reused == fresh
-    assert reused[0]["success"] and reused[1]["success"]  # lifted out of the notch, or a blade slid under it
+    assert reused[0]["success"]  # lifted out of the notch
+    assert not reused[1]["success"] and "the target Small fell" in reused[1]["reason"]  # the blade flips it off the ledge
 
 
 def test_verify_on_a_scene_builds_and_on_a_world_reuses(wall_box):
@@ -116,15 +122,15 @@ def test_verify_on_a_scene_builds_and_on_a_world_reuses(wall_box):
     assert built.success and built.op == "pull" and built.point == (100.0, 50.0, 0.0)
 
 
-def test_released_is_reported_but_does_not_decide():
+def test_held_decides_when_the_target_drops_back_harmlessly_after_release():
     scene, task = make([floor(), box("Box", [0, 0, 0], [100, 60, 100])], static=("Floor",), target="Box", expose=("bottom",))
     with Verifier(scene, task) as verifier:
         result = verifier.trial("pull", [50, 60, 50], [0, 1, 0])  # lift it by its top
-    assert result.success  # while held, it hangs 45 mm above the floor
-    assert result.moved["Box"][0] == pytest.approx(45.0, abs=1.0)  # pull stroke: 0.75 x 60 mm
-    assert not result.released.success  # let go, it drops back
-    assert result.released.reason == "no face exposed: bottom 0.00 < 0.50"
-    assert result.released.moved["Box"][0] < 1.0
+    assert result.success and result.held and result.decided_by == "held"  # while held, it hangs 45 mm above the floor
+    assert result.moved["Box"][0] == pytest.approx(45.0, abs=2.0)  # pull stroke 0.75 x 60 mm, less the drive's lag
+    assert not result.released and not result.after_release.success  # let go, it drops back: nothing fell
+    assert result.after_release.reason == "no face exposed: bottom 0.00 < 0.50"
+    assert result.after_release.moved["Box"][0] < 1.0 and result.fell == ()
 
 
 def test_task_without_a_goal_raises(wall_box):
