@@ -489,8 +489,8 @@ def attach(world: World, plan_: Plan, params: ActionParams) -> Effector:
         k, d = impedance(params.arm_stiffness_n_m, effective_mass(target.mass, inertia, local), dt)
         kr, dr = impedance(params.arm_rot_stiffness_nm_rad, float(inertia.min()), dt)
         return Effector(
-            None, np.asarray(quaternion, dtype=np.float64), k, d, kr, dr, cup=plan_.cup, cup_shape=plan_.shape,
-            local_point=local, local_normal=rotation.T @ plan_.normal,
+            None, tuple(quaternion), k, d, kr, dr, cup=plan_.cup, cup_shape=plan_.shape,
+            local_point=tuple(local), local_normal=tuple(rotation.T @ plan_.normal),
         )  # fmt: skip
     # The blade ignores what it slides on through its collision mask, not through pair
     # filters: pybullet keeps pair filters after a body is removed, and they change later trials.
@@ -502,7 +502,7 @@ def attach(world: World, plan_: Plan, params: ActionParams) -> Effector:
     p.changeDynamics(uid, -1, localInertiaDiagonal=[inertia] * 3, physicsClientId=c)
     k, d = impedance(params.arm_stiffness_n_m, params.effector_mass_kg, dt)
     kr, dr = impedance(params.arm_rot_stiffness_nm_rad, inertia, dt)
-    return Effector(uid, np.asarray(plan_.orientation, dtype=np.float64), k, d, kr, dr)
+    return Effector(uid, tuple(float(x) for x in plan_.orientation), k, d, kr, dr)
 
 
 def effective_mass(mass: float, inertia: np.ndarray, point: np.ndarray) -> float:
@@ -589,7 +589,7 @@ def drive(world: World, effector: Effector, plan_: Plan, params: ActionParams) -
         while clock < duration:
             distance, velocity = at(clock + dt)
             ahead = position + axis * distance
-            saturated = _step(world, effector, ahead, axis * velocity, params, record)
+            saturated = _step(world, effector, tuple(ahead), tuple(axis * velocity), params, record)
             if saturated:  # the set point stays where it was
                 stalled_steps += 1
                 record.stalled_s += dt
@@ -603,8 +603,9 @@ def drive(world: World, effector: Effector, plan_: Plan, params: ActionParams) -
             position = set_point
             break
         position = waypoint
+    held = tuple(position)
     for _ in range(int(round(params.hold_s / dt))):
-        _step(world, effector, position, zero, params, record)
+        _step(world, effector, held, (0.0, 0.0, 0.0), params, record)
     place_cup(world, effector, params)
     record.peak_force_n = round(record.peak_force_n, 6)
     record.peak_contact_n = round(record.peak_contact_n, 6)
@@ -612,26 +613,61 @@ def drive(world: World, effector: Effector, plan_: Plan, params: ActionParams) -
     return record
 
 
-def _clip(vector: np.ndarray, limit: float) -> np.ndarray:
-    length = float(np.linalg.norm(vector))
-    return vector * (limit / length) if length > limit else vector
+# ---------------------------------------------------------------- the per-step drive
+# Plain floats on 3-tuples, not numpy: a trial is a few hundred steps and numpy's per-call
+# overhead on 3-vectors costs more than the physics step itself.
 
 
-def _attitude_error(quaternion, held) -> np.ndarray:
-    """(3,) rotation vector (rad, world) taking the held attitude to ``quaternion``."""
-    error = geometry.matrix_from_quaternion(quaternion) @ geometry.matrix_from_quaternion(held).T
-    angle = math.radians(geometry.rotation_angle_deg(error))
-    if angle <= 1e-12:
-        return np.zeros(3)
-    axis = np.array([error[2, 1] - error[1, 2], error[0, 2] - error[2, 0], error[1, 0] - error[0, 1]])
-    norm = float(np.linalg.norm(axis))
-    if norm <= 1e-12:  # a half turn: any perpendicular axis of the symmetric part
-        w, v = np.linalg.eigh(error + error.T)
-        axis, norm = v[:, -1], 1.0
-    return axis / norm * angle
+def _add(a, b, k: float = 1.0) -> tuple:
+    return (a[0] + k * b[0], a[1] + k * b[1], a[2] + k * b[2])
 
 
-def _step(world: World, effector: Effector, set_point: np.ndarray, set_velocity: np.ndarray, params: ActionParams, record: Drive) -> bool:
+def _dot(a, b) -> float:
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+def _cross(a, b) -> tuple:
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+def _scale(a, k: float) -> tuple:
+    return (a[0] * k, a[1] * k, a[2] * k)
+
+
+def _length(a) -> float:
+    return math.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
+
+
+def _rotate(q, v) -> tuple:
+    """v (3,) turned by the unit quaternion q (x, y, z, w): v + 2w (u x v) + 2 u x (u x v)."""
+    u = (q[0], q[1], q[2])
+    t = _scale(_cross(u, v), 2.0)
+    return _add(_add(v, t, q[3]), _cross(u, t))
+
+
+def _attitude_error(quaternion, held) -> tuple:
+    """(3,) rotation vector (rad, world) taking the held attitude to ``quaternion`` (both x, y, z, w)."""
+    ax, ay, az, aw = quaternion
+    bx, by, bz, bw = -held[0], -held[1], -held[2], held[3]  # the held attitude's inverse
+    x = aw * bx + ax * bw + ay * bz - az * by
+    y = aw * by - ax * bz + ay * bw + az * bx
+    z = aw * bz + ax * by - ay * bx + az * bw
+    w = aw * bw - ax * bx - ay * by - az * bz
+    if w < 0.0:  # the shorter way round
+        x, y, z, w = -x, -y, -z, -w
+    s = math.sqrt(x * x + y * y + z * z)
+    if s <= 1e-15:
+        return (2.0 * x, 2.0 * y, 2.0 * z)
+    k = 2.0 * math.atan2(s, w) / s
+    return (x * k, y * k, z * k)
+
+
+def _clip(vector, limit: float) -> tuple:
+    length = _length(vector)
+    return _scale(vector, limit / length) if length > limit else vector
+
+
+def _step(world: World, effector: Effector, set_point, set_velocity, params: ActionParams, record: Drive) -> bool:
     """One physics step of the drive toward ``set_point`` (m, world); True when it is at its force limit."""
     c = world.client
     record.steps += 1
@@ -641,28 +677,31 @@ def _step(world: World, effector: Effector, set_point: np.ndarray, set_velocity:
     uid = effector.body if effector.body is not None else world.target.uid
     position, quaternion = p.getBasePositionAndOrientation(uid, physicsClientId=c)
     linear, angular = p.getBaseVelocity(uid, physicsClientId=c)
-    position, linear, angular = np.asarray(position), np.asarray(linear), np.asarray(angular)
     if effector.cup is not None:
-        rotation = geometry.matrix_from_quaternion(quaternion)
-        arm = rotation @ effector.local_point
-        point, velocity = position + arm, linear + np.cross(angular, arm)
+        arm = _rotate(quaternion, effector.local_point)
+        point, velocity = _add(position, arm), _add(linear, _cross(angular, arm))
     else:
         point, velocity = position, linear
-    demand = effector.stiffness * (set_point - point) + effector.damping * (set_velocity - velocity)
-    saturated = float(np.linalg.norm(demand)) >= SATURATED * params.force_n
+    k, d = effector.stiffness, effector.damping
+    demand = tuple(k * (set_point[i] - point[i]) + d * (set_velocity[i] - velocity[i]) for i in range(3))
+    saturated = _length(demand) >= SATURATED * params.force_n
     force = _clip(demand, params.force_n)
-    torque = -effector.rot_stiffness * _attitude_error(quaternion, effector.orientation) - effector.rot_damping * angular
+    error = _attitude_error(quaternion, effector.orientation)
+    kr, dr = effector.rot_stiffness, effector.rot_damping
+    torque = tuple(-kr * error[i] - dr * angular[i] for i in range(3))
     if effector.cup is not None:
-        force, torque = _cup_load(world, effector, force, torque, rotation, params, record)
+        force, torque = _cup_load(world, effector, force, torque, quaternion, params, record)
         if effector.cup is not None:
-            p.applyExternalForce(uid, -1, force.tolist(), point.tolist(), p.WORLD_FRAME, physicsClientId=c)
-            p.applyExternalTorque(uid, -1, torque.tolist(), p.WORLD_FRAME, physicsClientId=c)
-            record.peak_contact_n = max(record.peak_contact_n, float(np.linalg.norm(force)))
+            p.applyExternalForce(uid, -1, force, point, p.WORLD_FRAME, physicsClientId=c)
+            p.applyExternalTorque(uid, -1, torque, p.WORLD_FRAME, physicsClientId=c)
+            record.peak_contact_n = max(record.peak_contact_n, _length(force))
     else:
-        weight = params.effector_mass_kg * GRAVITY_M_S2 * world.up  # the arm carries the effector
-        p.applyExternalForce(uid, -1, (force + weight).tolist(), position.tolist(), p.WORLD_FRAME, physicsClientId=c)
-        p.applyExternalTorque(uid, -1, torque.tolist(), p.WORLD_FRAME, physicsClientId=c)
-    record.peak_force_n = max(record.peak_force_n, float(np.linalg.norm(force)))
+        lift = params.effector_mass_kg * GRAVITY_M_S2  # the arm carries the effector's weight
+        up = world.up
+        applied = (force[0] + lift * up[0], force[1] + lift * up[1], force[2] + lift * up[2])
+        p.applyExternalForce(uid, -1, applied, position, p.WORLD_FRAME, physicsClientId=c)
+        p.applyExternalTorque(uid, -1, torque, p.WORLD_FRAME, physicsClientId=c)
+    record.peak_force_n = max(record.peak_force_n, _length(force))
     p.stepSimulation(physicsClientId=c)
     if effector.body is not None and world.target is not None:
         record.peak_contact_n = max(record.peak_contact_n, contact_force(world, effector.body, world.target.uid))
@@ -671,13 +710,16 @@ def _step(world: World, effector: Effector, set_point: np.ndarray, set_velocity:
 
 def contact_force(world: World, body_a: int, body_b: int) -> float:
     """Length (N) of the total contact force between two bodies in the last step (normal + friction)."""
-    total = np.zeros(3)
-    for pt in p.getContactPoints(body_a, body_b, physicsClientId=world.client):
-        total += pt[9] * np.asarray(pt[7]) + pt[10] * np.asarray(pt[11]) + pt[12] * np.asarray(pt[13])
-    return float(np.linalg.norm(total))
+    points = p.getContactPoints(body_a, body_b, physicsClientId=world.client)
+    if not points:
+        return 0.0
+    total = (0.0, 0.0, 0.0)
+    for pt in points:
+        total = _add(_add(_add(total, pt[7], pt[9]), pt[11], pt[10]), pt[13], pt[12])
+    return _length(total)
 
 
-def _cup_load(world, effector: Effector, force, torque, rotation, params: ActionParams, record: Drive):
+def _cup_load(world, effector: Effector, force, torque, quaternion, params: ActionParams, record: Drive):
     """The force and torque (world) the cup transmits: clipped to its envelope; lets go when overloaded.
 
     The load the drive asks of the cup is split in its frame (axis = the outward normal at
@@ -685,12 +727,12 @@ def _cup_load(world, effector: Effector, force, torque, rotation, params: Action
     envelope for ``cup_letgo_s`` in a row, the cup lets go: (0, 0) and ``effector.cup`` None.
     """
     cup = effector.cup
-    normal = rotation @ effector.local_normal
-    tension = float(force @ normal)
-    shear_v = force - tension * normal
-    twist = float(torque @ normal)
-    bend_v = torque - twist * normal
-    shear, bending = float(np.linalg.norm(shear_v)), float(np.linalg.norm(bend_v))
+    normal = _rotate(quaternion, effector.local_normal)
+    tension = _dot(force, normal)
+    shear_v = _add(force, normal, -tension)
+    twist = _dot(torque, normal)
+    bend_v = _add(torque, normal, -twist)
+    shear, bending = _length(shear_v), _length(bend_v)
     utilisation, what = cup.load(tension, shear, bending, abs(twist))
     dt = world.physics.time_step_s
     if utilisation > 1.0:
@@ -700,15 +742,15 @@ def _cup_load(world, effector: Effector, force, torque, rotation, params: Action
             record.let_go = f"the {cup.diameter_mm:g} mm suction cup let go after {time_s:.3f} s: {what}"
             record.let_go_s = round(time_s, 6)
             effector.cup = None
-            return np.zeros(3), np.zeros(3)
+            return (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
     else:
         effector.over_steps = 0
     axial = (max(tension, 0.0) + shear * cup.hold_n / cup.shear_n) / cup.hold_n
     if axial > 1.0:
-        force = force / axial if tension > 0.0 else tension * normal + shear_v / axial
+        force = _scale(force, 1.0 / axial) if tension > 0.0 else _add(_scale(normal, tension), shear_v, 1.0 / axial)
     peel = bending / cup.peel_nm
     spin = abs(twist) / cup.twist_nm
-    torque = bend_v / max(peel, 1.0) + twist * normal / max(spin, 1.0)
+    torque = _add(_scale(bend_v, 1.0 / max(peel, 1.0)), normal, twist / max(spin, 1.0))
     return force, torque
 
 
