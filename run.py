@@ -104,7 +104,23 @@ def _solve_options(args):
 def _action_overrides(args) -> tuple[dict, dict]:
     """(actions, check) overrides from the command line; None values keep the task file's."""
     actions = {"stroke_mm": args.stroke, "speed_mm_s": args.speed, "force_n": args.force, "hold_s": args.hold}
+    actions.update(_cup_overrides(args))
     return actions, {"clearance_mm": args.clearance, "fraction": args.fraction}
+
+
+def _cup_overrides(args) -> dict:
+    """The suction cup's overrides (--cups, --vacuum); UsageError on a bad --cups list."""
+    import math
+
+    cups = None
+    if args.cups is not None:
+        try:
+            cups = tuple(float(x) for x in args.cups.replace(" ", "").split(","))
+        except ValueError:
+            raise UsageError(f"--cups must be cup diameters in mm separated by commas (e.g. 20,40), got {args.cups!r}") from None
+        if not all(math.isfinite(d) for d in cups):
+            raise UsageError(f"--cups must be finite diameters in mm, got {args.cups!r}")
+    return {"cup_diameters_mm": cups, "vacuum_kpa": args.vacuum}
 
 
 # ---------------------------------------------------------------- commands
@@ -448,6 +464,10 @@ def cmd_simulate(args) -> int:
         print(f"{'ok' if result.success else 'FAIL'}: {result.reason}")
         for face, value in result.exposed.items():
             print(f"  {face} exposed {value:.2f}")
+        if result.stage == "simulated":
+            cup = f", {result.cup_mm:g} mm suction cup" if result.cup_mm else ""
+            print(f"  held {'yes' if result.held else 'no'}, released {'yes' if result.released else 'no'}; "
+                  f"peak force {result.peak_force_n:.1f} N{cup}")
     return EXIT_OK if result.success else EXIT_FAILED
 
 
@@ -508,6 +528,10 @@ def _action_options(group) -> None:
     group.add_argument("--force", type=float, metavar="N", help=f"effector force limit in newtons (default {a.force_n:g})")
     group.add_argument("--hold", type=float, metavar="S",
                        help=f"seconds the effector holds before the goal check (default {a.hold_s:g})")
+    group.add_argument("--cups", metavar="MM,MM", help="suction cup diameters in mm, the largest that fits is used "
+                       f"(default {','.join(f'{d:g}' for d in a.cup_diameters_mm)})")
+    group.add_argument("--vacuum", type=float, metavar="KPA",
+                       help=f"vacuum under the suction cup in kPa (default {a.vacuum_kpa:g})")
     group.add_argument("--clearance", type=float, metavar="MM",
                        help=f"free space a face needs along its normal (default {c.clearance_mm:g})")
     group.add_argument("--fraction", type=float, metavar="F",

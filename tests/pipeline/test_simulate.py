@@ -102,3 +102,29 @@ def test_simulate_is_the_same_trial_as_the_python_api(capsys):
     problem = pipeline.load_problem(BOXES)
     result = pipeline.simulate(problem, "push", [85, 110, 155], [-1, 0, 1])
     assert printed == json.loads(json.dumps(pipeline.simulation_to_dict(problem, result)))
+
+
+def test_simulate_json_reports_held_released_and_the_peak_force(capsys):
+    assert main(["simulate", str(SCENES / "bread.toml"), "--op", "pull", "--point", "20,106,140", "--vector", "0,0,1",
+                 "--json"]) == 0  # fmt: skip
+    record = json.loads(capsys.readouterr().out)
+    assert record["held"] is True and record["decided_by"] == "held" and isinstance(record["released"], bool)
+    assert 0.0 < record["peak_force_n"] <= 50.0 and record["cup_mm"] == 20.0  # a 40 mm cup does not fit there
+    assert set(record["after_release"]) == {"success", "reason", "exposed", "moved", "final_poses"}
+
+
+@pytest.mark.parametrize("extra, match", [(["--cups", "a,b"], "--cups must be cup diameters"),
+                                          (["--cups", "10,-5"], "cup_diameters_mm must be in (0, 500] mm"),
+                                          (["--vacuum", "500"], "vacuum_kpa must be in (0, 101.325] kPa")])  # fmt: skip
+def test_cup_options_are_checked_in_one_line(capsys, extra, match):
+    assert main(["simulate", str(BOXES), "--op", "pull", "--point", "85,110,155", "--vector", "0,1,0", *extra]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: ") and match in err and err.count("\n") == 1
+
+
+def test_a_smaller_cup_set_changes_the_trial(capsys):
+    argv = ["simulate", str(SCENES / "books-shelf-2.toml"), "--op", "pull", "--point", "20,50,170.75", "--vector", "0,1,0", "--json"]
+    assert main(argv) == 0
+    assert json.loads(capsys.readouterr().out)["cup_mm"] == 40.0
+    main([*argv, "--cups", "10"])
+    assert json.loads(capsys.readouterr().out)["cup_mm"] == 10.0
