@@ -38,6 +38,7 @@ from dataclasses import dataclass, fields
 from analogy.errors import TaskFileError, BadValueError
 
 STATIC_SHAPES = ("auto", "mesh")
+SOLVERS = ("dantzig", "pgs")
 
 #: Keys of a [physics.objects."NAME"] table.
 OBJECT_KEYS = ("density", "mass", "friction", "rolling_friction", "spinning_friction", "restitution")
@@ -99,6 +100,26 @@ class PhysicsParams:
                        contact slop scales with the objects, so an absolute tolerance
                        calls a kilometre scene unstable after 47 mm).
     settle_deg         ... or that turns more than this (degrees, scale-free).
+                       The drift allowance grows with the object's place in a pile: an
+                       object resting on k layers (its support depth: 1 on furniture, 2 on
+                       an object on furniture, ...) may sink k x settle_fraction x diagonal,
+                       because every contact of a pile gives by the solver's penetration (a
+                       ten-box stack's top sinks ~1 mm); a floating object rests on one
+                       layer once it has fallen, so its fall is still measured against 1 x.
+    settle_window_s    the motion must have died out: over the last settle_window_s of
+                       settling (0.25 s), no object's drift rate (displacement / window) nor
+                       its final speed may exceed settle_rate_fraction x the diagonal per
+                       second ...
+    settle_rate_fraction  ... 5e-3 (5 mm/s in a scene a metre across): an object creeping at
+                       that rate moves ~6 mm over a whole trial (~1.3 s), under the goal
+                       check's 10 mm clearance; a sliding or tipping object is far faster.
+    solver             "dantzig": Bullet's MLCP solver with the Dantzig LCP method, exact per
+                       contact island, with ``solver_cfm`` as regularisation: a ten-box stack
+                       comes to rest (its top at 0.4 mm/s after 1 s), where "pgs" (sequential
+                       impulses, pybullet's default) leaves it swaying at 13 mm/s and 8 mm off.
+    solver_cfm         constraint force mixing of the solver (1e-6, pybullet's own Dantzig
+                       example's value: enough to keep the LCP well-posed, too small to soften
+                       contacts).
     objects            per-object overrides: tuple of (name, ObjectPhysics).
     """
 
@@ -115,6 +136,10 @@ class PhysicsParams:
     settle_s: float = 1.0
     settle_fraction: float = 5e-4
     settle_deg: float = 0.5
+    settle_window_s: float = 0.25
+    settle_rate_fraction: float = 5e-3
+    solver: str = "dantzig"
+    solver_cfm: float = 1e-6
     objects: tuple = ()
 
     def object(self, name: str) -> ObjectPhysics:
@@ -136,6 +161,14 @@ class PhysicsParams:
             return f"settle_s must be at most 60 s (14 400 steps), got {self.settle_s!r}"
         if self.time_step_s > 0.02:
             return f"time_step_s must be at most 0.02 s, got {self.time_step_s!r}"
+        if not 0.0 < self.settle_window_s <= self.settle_s:
+            return f"settle_window_s must be in (0, settle_s = {self.settle_s:g}] s, got {self.settle_window_s!r}"
+        if not self.settle_rate_fraction > 0:
+            return f"settle_rate_fraction must be > 0, got {self.settle_rate_fraction!r}"
+        if self.solver not in SOLVERS:
+            return f"solver must be one of {', '.join(SOLVERS)}, got {self.solver!r}"
+        if not 0.0 <= self.solver_cfm <= 1.0:
+            return f"solver_cfm must be in [0, 1], got {self.solver_cfm!r}"
         if self.static_shape not in STATIC_SHAPES:
             return f"static_shape must be one of {', '.join(STATIC_SHAPES)}, got {self.static_shape!r}"
         if not self.solver_residual >= 0:

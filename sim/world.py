@@ -24,10 +24,13 @@ principal axes. :meth:`World.pose` converts back: the rigid motion
 (R, t) taking the object's vertices *as written in the scene file* to where they
 are now, ``v' = R v + t`` in scene units and the scene frame.
 
-Building settles the scene (``settle_s``) and measures how far every object
-moved; more than ``settle_fraction`` of the scene's diagonal or ``settle_deg``
-raises UnstableSceneError
-naming the objects (``strict=False`` keeps the world and reports ``drift``).
+Building settles the scene (``settle_s``) and checks that it is at rest: the
+motion died out (over the last ``settle_window_s`` every object's drift rate
+and final speed under ``settle_rate_fraction`` x the scene's diagonal per
+second), and no object drifted more than its allowance (``settle_fraction`` x
+the diagonal x its support depth, the layers of a pile under it) or turned more
+than ``settle_deg``. Otherwise UnstableSceneError names the objects
+(``strict=False`` keeps the world and reports ``drift`` and ``rest``).
 The settled state is saved; :meth:`World.reset` restores it (pybullet
 ``restoreState``), which is cheap and gives the same result as a fresh world.
 """
@@ -70,6 +73,20 @@ SCENE_MASK = MASK_ALL & ~(GROUP_EFFECTOR | GROUP_TARGET)
 def object_group(index: int) -> int:
     """Collision group bit of the non-target object at ``index`` in the file."""
     return 1 << (2 + index % _OBJECT_BITS)
+
+
+#: A contact supports an object when its normal is within 60 degrees of up (cos 60 = 0.5).
+SUPPORT_COS = 0.5
+
+
+@dataclass(frozen=True)
+class Rest:
+    """How one object ended its settling: support depth, drift rate and speed (mm/s), why it is not at rest ("" = it is)."""
+
+    depth: int
+    rate_mm_s: float
+    speed_mm_s: float
+    why: str = ""
 
 
 #: Standard gravity (m/s^2), along -up.
@@ -129,6 +146,7 @@ class World:
 
     Attributes: ``bodies`` (tuple of Body, file order), ``target`` (Body or
     None), ``drift`` (name -> (mm, deg) moved while settling, dynamic objects),
+    ``rest`` (name -> Rest: support depth, final drift rate and speed, why not at rest),
     ``build_s`` (wall seconds to build and settle), ``scale`` (metres per scene
     unit), ``up`` (3,) scene up axis.
     """
@@ -154,11 +172,12 @@ class World:
             self._by_name = {b.name: b for b in self.bodies}
             self._by_uid = {b.uid: b for b in self.bodies}
             self.target = self._by_name.get(task.target) if task.target else None
-            self.drift = self._settle()
+            self.drift, self.rest = self._settle()
             tol = (self.settle_tolerance_mm, self.physics.settle_deg)
-            unstable = {n: d for n, d in self.drift.items() if d[0] > tol[0] or d[1] > tol[1]}
+            unstable = {n: self.drift[n] for n, r in self.rest.items() if r.why}
             if unstable and strict:
-                raise UnstableSceneError(scene.path.name, unstable, tol)
+                why = {n: self.rest[n].why for n in unstable}
+                raise UnstableSceneError(scene.path.name, unstable, tol, why, self.settle_rate_mm_s)
             self._state = p.saveState(physicsClientId=self.client)
         except BaseException:
             self.close()
@@ -174,8 +193,14 @@ class World:
 
     @property
     def settle_tolerance_mm(self) -> float:
-        """How far (mm) an object may move while settling: settle_fraction x the scene's diagonal."""
+        """How far (mm) an object on furniture may move while settling: settle_fraction x the scene's diagonal
+        (an object k layers up a pile: k times this)."""
         return self.physics.settle_fraction * self.diagonal_m * 1e3
+
+    @property
+    def settle_rate_mm_s(self) -> float:
+        """The drift rate and speed (mm/s) under which motion counts as died out: settle_rate_fraction x diagonal / s."""
+        return self.physics.settle_rate_fraction * self.diagonal_m * 1e3
 
     # ------------------------------------------------------------------ lifecycle
     def close(self) -> None:
@@ -215,6 +240,11 @@ class World:
         )
         gravity = -GRAVITY_M_S2 * self.up
         p.setGravity(*gravity.tolist(), physicsClientId=c)
+        if self.physics.solver == "dantzig":
+            with quiet():  # pybullet prints the solver switch
+                p.setPhysicsEngineParameter(
+                    constraintSolverType=p.CONSTRAINT_SOLVER_LCP_DANTZIG, globalCFM=self.physics.solver_cfm, physicsClientId=c
+                )
 
     def _make_body(self, obj: SceneObject, static: bool, group: int) -> Body:
         body = self._make_static(obj, group) if static else self._make_dynamic(obj, group)
@@ -343,9 +373,63 @@ class World:
             p.removeBody(probe, physicsClientId=c)
         return self._link_margin_m
 
-    def _settle(self) -> dict:
-        self.step(int(round(self.physics.settle_s / self.physics.time_step_s)))
-        return {b.name: self.moved(b) for b in self.bodies if not b.static}
+    def _settle(self) -> tuple[dict, dict]:
+        """Settle; (drift: name -> (mm, deg) since the file, rest: name -> Rest), dynamic objects."""
+        dt = self.physics.time_step_s
+        total = int(round(self.physics.settle_s / dt))
+        window = max(1, min(total, int(round(self.physics.settle_window_s / dt))))
+        self.step(total - window)
+        dynamic = [b for b in self.bodies if not b.static]
+        before = {b.name: np.asarray(p.getBasePositionAndOrientation(b.uid, physicsClientId=self.client)[0]) for b in dynamic}
+        self.step(window)
+        drift = {b.name: self.moved(b) for b in dynamic}
+        depth = self.support_depths()
+        rest = {}
+        for b in dynamic:
+            now = np.asarray(p.getBasePositionAndOrientation(b.uid, physicsClientId=self.client)[0])
+            rate = float(np.linalg.norm(now - before[b.name])) / (window * dt) * 1e3
+            speed = float(np.linalg.norm(p.getBaseVelocity(b.uid, physicsClientId=self.client)[0])) * 1e3
+            rest[b.name] = self._rest(drift[b.name], depth.get(b.name, 1), rate, speed)
+        return drift, rest
+
+    def _rest(self, drift: tuple, depth: int, rate: float, speed: float) -> "Rest":
+        """Whether one object is at rest after settling (see the module), and why not."""
+        allowed = self.settle_tolerance_mm * depth
+        limit = self.settle_rate_mm_s
+        why = []
+        if drift[0] > allowed:
+            why.append(f"drifted {drift[0]:.2f} mm (allowed {allowed:.2f} mm at support depth {depth})")
+        if drift[1] > self.physics.settle_deg:
+            why.append(f"turned {drift[1]:.2f} deg (allowed {self.physics.settle_deg:g} deg)")
+        if max(rate, speed) > limit:
+            why.append(f"still moving at {max(rate, speed):.2f} mm/s (at rest below {limit:.2f} mm/s)")
+        return Rest(depth, round(rate, 6), round(speed, 6), "; ".join(why))
+
+    def support_depths(self) -> dict:
+        """name -> support depth of every dynamic object: 1 + the deepest object it rests on (static: 0).
+
+        An object rests on another where they touch with the contact normal within 60 degrees
+        of up (the other one below); an object touching nothing from below counts as 1.
+        """
+        dynamic = [b for b in self.bodies if not b.static]
+        below = {b.name: set() for b in dynamic}
+        for b in dynamic:
+            for pt in p.getContactPoints(bodyA=b.uid, physicsClientId=self.client):
+                other = self._by_uid.get(pt[2])
+                if other is None or other is b:
+                    continue
+                if float(np.dot(pt[7], self.up)) > SUPPORT_COS:  # normal on the other one, pointing at b
+                    below[b.name].add(other)
+        depth = {b.name: 1 for b in dynamic}
+        for _ in range(len(dynamic)):  # relax: a pile of n objects needs at most n passes
+            changed = False
+            for b in dynamic:
+                d = 1 + max((0 if o.static else depth[o.name] for o in below[b.name]), default=0)
+                if d != depth[b.name] and d <= len(dynamic):
+                    depth[b.name], changed = d, True
+            if not changed:
+                break
+        return depth
 
     # ------------------------------------------------------------------ queries
     def body(self, name: str) -> Body:

@@ -41,16 +41,17 @@ def test_spatula_slides_under_a_free_box_and_lifts_it():
     scene, task = make([floor(), box("Box", [0, 0, -50], [100, 60, 50])], static=("Floor",), target="Box", expose=("bottom",))
     with Verifier(scene, task) as verifier:
         edges = (([100, 0, 0], [-1, 0, 0]), ([50, 0, 50], [0, 0, -1]), ([0, 0, 0], [1, 0, 0]), ([50, 0, -50], [0, 0, 1]))
-        successes = 0
+        tilts = []
         for point, vector in edges:  # under each bottom edge, towards the box
             result = verifier.trial("spatula", point, vector)
-            successes += result.success
-            assert 5.0 < result.moved["Box"][1] < 45.0, (point, result.moved)  # lifted and tilted on the blade
-            assert result.moved["Box"][0] < 60.0  # carried along a little, not shoved off
+            tilts.append(result.moved["Box"][1])
+            assert 10.0 < result.moved["Box"][1] < 30.0, (point, result.moved)  # lifted and tilted on the blade
+            assert result.moved["Box"][0] < 30.0  # not shoved away
             assert result.peak_force_n <= 50.0 * 1.05
+            # the blade under the bottom is an obstacle: only the part beside it counts as exposed
+            assert 0.3 < result.exposed["bottom"] < 0.5 and not result.success, result.reason
             assert not result.after_release.success  # let go, it falls back onto the floor
-        # the blade on the box's bottom is an obstacle too: the exposed share is what sticks out beside it
-        assert successes >= 2
+    assert max(tilts) - min(tilts) < 1.0  # the four edges of a symmetric box behave alike
 
 
 def test_pushing_the_middle_book_sideways_moves_its_neighbour_and_fails_still():

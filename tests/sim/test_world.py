@@ -7,10 +7,11 @@ import pytest
 
 import dataclasses
 
+from analogy.errors import BadValueError
 from sim import ObjectPhysics, PhysicsParams, UnstableSceneError, World, geometry
 from sim._bullet import p
 
-from .conftest import box, floor, l_prism, make
+from .conftest import box, cylinder, floor, l_prism, make
 
 
 def test_bodies_masses_and_static_objects(wall_box):
@@ -79,7 +80,9 @@ def test_touching_objects_stay_touching_within_the_settle_tolerance():
     scene, task = make(objects, static=("Floor",))
     with World(scene, task) as world:
         for name, (mm, deg) in world.drift.items():
-            assert mm < 0.3 and deg < 0.3, (name, mm, deg)
+            # a pile gives by the solver's penetration per layer (B3, four layers up: 0.35 mm)
+            assert mm < 0.1 * world.rest[name].depth and deg < 0.3, (name, mm, deg)
+        assert [world.rest[f"B{i}"].depth for i in range(4)] == [1, 2, 3, 4] and world.rest["Side"].depth == 1
 
 
 def test_bullet_margin_lifts_an_unshrunk_book_and_the_world_does_not():
@@ -173,3 +176,63 @@ def test_unknown_static_name_is_a_task_error(wall_box):
     bad = dataclasses.replace(task, static=("Floor", "Shelf"))
     with pytest.raises(TaskFileError, match="'Shelf'"):
         World(scene, bad)
+
+
+def _pile_scene(objects):
+    return make([floor(half=400.0), *objects], static=("Floor",), target=objects[-1].name, expose=("bottom",))
+
+
+@pytest.mark.parametrize(
+    "name, objects",
+    [
+        ("ten boxes", [box(f"B{i}", [0, 50 * i, 0], [100, 50 * (i + 1), 100]) for i in range(10)]),
+        # thin wide trays: five rest; ten 300 x 20 mm trays are marginal in Bullet (some floors and settle
+        # times leave them swaying at 3-10 mm/s, others at rest): not claimed
+        ("five trays", [box(f"T{i}", [0, 20 * i, 0], [300, 20 * (i + 1), 300]) for i in range(5)]),
+        ("standing cans", [cylinder(f"C{i}", [70 * i - 200, 50, 0], 30, 100) for i in range(6)]),
+        ("lying cans", [cylinder(f"C{i}", [0, 30, 70 * i - 150], 30, 100, axis="x") for i in range(4)]),
+    ],
+)  # fmt: skip
+def test_piles_and_rows_come_to_rest_and_are_accepted(name, objects):
+    from sim import Verifier
+
+    scene, task = _pile_scene(objects)
+    with Verifier(scene, task) as verifier:  # builds, settles, checks the untouched goal
+        world = verifier.world
+        assert not verifier.baseline.success  # the goal is checked: the bottom is on the floor
+        for body, rest in world.rest.items():
+            assert rest.why == "" and max(rest.rate_mm_s, rest.speed_mm_s) < world.settle_rate_mm_s, (body, rest)
+        if name.startswith("ten"):
+            assert max(r.depth for r in world.rest.values()) == 10
+        result = verifier.trial("pull", objects[-1].box.center + [0, objects[-1].box.half_size[1], 0], [0, 1, 0])
+        assert result.stage == "simulated"
+
+
+def test_a_ten_box_stack_jitters_under_sequential_impulses_and_rests_under_dantzig():
+    scene, task = _pile_scene([box(f"B{i}", [0, 50 * i, 0], [100, 50 * (i + 1), 100]) for i in range(10)])
+    with pytest.raises(UnstableSceneError, match="still moving at"):
+        World(scene, task, PhysicsParams(solver="pgs"))
+    with World(scene, task) as world:
+        assert world.physics.solver == "dantzig" and world.drift["B9"][0] < 2.0
+
+
+@pytest.mark.parametrize(
+    "objects, moving",
+    [
+        ([box("Floater", [0, 1, 0], [100, 101, 100])], {"Floater"}),  # 1 mm up: it falls 1 mm and lies still
+        ([box("A", [0, 0, 0], [100, 100, 100]), box("B", [50, 95, 0], [150, 195, 100])], {"B"}),  # 5 mm overlap
+        ([box("Post", [0, 0, 0], [20, 300, 20]), box("Top", [0, 300, 0], [120, 320, 20])], {"Post", "Top"}),  # tips
+    ],
+)
+def test_what_really_moves_is_still_refused_with_the_objects_named(objects, moving):
+    scene, task = _pile_scene(objects)
+    with pytest.raises(UnstableSceneError) as info:
+        World(scene, task)
+    assert moving <= set(info.value.moved) and "drifted" in str(info.value)
+
+
+def test_settle_window_and_rate_are_checked():
+    with pytest.raises(BadValueError, match="settle_window_s"):
+        PhysicsParams().with_overrides(settle_window_s=5.0)
+    with pytest.raises(BadValueError, match="solver must be one of dantzig, pgs"):
+        PhysicsParams().with_overrides(solver="euler")
