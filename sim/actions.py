@@ -34,6 +34,12 @@ velocity v_s (a trapezoidal speed profile, ``speed_mm_s`` / ``accel_mm_s2``)::
   ``cup_letgo_s`` in a row, the cup lets go; the trial goes on without it and
   the record says when and at what load.
 
+Forces and torques are applied with ``p.WORLD_FRAME``, the force at a world
+point: pybullet had LINK_FRAME and WORLD_FRAME swapped for torques on a
+multibody's base (bullet3 issue #1949, fixed by PR #3950); our bodies' base
+frames are their principal axes, not the world's, so a test pins the
+convention (tests/sim/test_effectors.py).
+
 K is the arm's Cartesian stiffness (``arm_stiffness_n_m``) unless the driven
 mass m (for the cup: the target's smallest effective mass at the cup point) is
 too light for a fixed-step explicit controller, then m (IMPEDANCE_OMEGA_DT /

@@ -169,3 +169,92 @@ def test_the_verdict_needs_the_goal_held_or_released_and_nothing_fallen(held, re
         assert reason.startswith("goal reached after release")
     if fell:
         assert failures == ("fell",) and "Can fell" in reason
+
+
+def test_world_frame_torques_and_forces_act_in_the_world_frame_on_a_turned_base():
+    """The drives rely on it (pybullet once had the torque frames swapped for a base: bullet3 #1949)."""
+    from sim._bullet import p
+
+    client = p.connect(p.DIRECT)
+    try:
+        p.setGravity(0, 0, 0, physicsClientId=client)
+        shape = p.createCollisionShape(p.GEOM_BOX, halfExtents=[0.1, 0.05, 0.02], physicsClientId=client)
+        turned = p.getQuaternionFromEuler([0.0, math.pi / 2, 0.0])
+        uid = p.createMultiBody(1.0, shape, baseOrientation=turned, physicsClientId=client)
+        p.applyExternalTorque(uid, -1, [0.01, 0, 0], p.WORLD_FRAME, physicsClientId=client)
+        p.stepSimulation(physicsClientId=client)
+        omega = np.asarray(p.getBaseVelocity(uid, physicsClientId=client)[1])
+        assert omega[0] > 0 and abs(omega[1]) + abs(omega[2]) < 1e-6 * abs(omega[0])
+        p.resetBaseVelocity(uid, [0, 0, 0], [0, 0, 0], physicsClientId=client)
+        p.applyExternalForce(uid, -1, [0, 1.0, 0], [0.1, 0, 0], p.WORLD_FRAME, physicsClientId=client)  # at a world point
+        p.stepSimulation(physicsClientId=client)
+        linear, angular = (np.asarray(v) for v in p.getBaseVelocity(uid, physicsClientId=client))
+        assert linear[1] > 0 and angular[2] > 0  # r x F = x x y = +z
+    finally:
+        p.disconnect(physicsClientId=client)
+
+
+def test_a_13_kg_crate_against_a_wall_is_not_freed_by_a_diagonal_50_n_action():
+    """The issue's case: sliding it needs mu m g = 64 N; a per-axis 50 N limit used to free it diagonally."""
+    extra = {"physics": {"objects": {"Crate": {"mass": 13.0}}}}
+    objects = [floor(), box("Wall", [-20, 0, -200], [0, 300, 200]), box("Crate", [0, 0, -100], [200, 200, 100])]
+    scene, task = make(objects, static=("Floor", "Wall"), target="Crate", expose=("left",), extra=extra)
+    with Verifier(scene, task) as verifier:
+        for op, point, vector in (("push", [200, 100, 0], [-1, 0, 0]), ("push", [100, 100, 100], [0.7071, 0, -0.7071]),
+                                  ("pull", [100, 200, 0], [1, 0, 1]), ("pull", [200, 100, 0], [1, 0, 1])):  # fmt: skip
+            result = verifier.trial(op, point, vector)
+            assert not result.success and result.moved["Crate"][0] < 5.0, (op, vector, result.reason)
+            assert result.peak_force_n <= 50.0 * 1.05
+
+
+from hypothesis import HealthCheck, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def crate_verifier():
+    extra = {"physics": {"objects": {"Crate": {"mass": 8.0}}}}
+    objects = [floor(), box("Wall", [-20, 0, -200], [0, 300, 200]), box("Crate", [0, 0, -100], [200, 200, 100])]
+    scene, task = make(objects, static=("Floor", "Wall"), target="Crate", expose=("left",), extra=extra)
+    with Verifier(scene, task) as verifier:
+        yield verifier
+
+
+@settings(max_examples=12, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(
+    op=st.sampled_from(["push", "pull", "spatula"]),
+    azimuth=st.floats(0.0, 2.0 * math.pi),
+    elevation=st.floats(-0.3, 1.2),
+    force=st.floats(5.0, 120.0),
+)
+def test_the_peak_force_never_exceeds_the_limit_by_more_than_5_percent(crate_verifier, op, azimuth, elevation, force):
+    direction = np.array([math.cos(azimuth) * math.cos(elevation), math.sin(elevation), math.sin(azimuth) * math.cos(elevation)])
+    if op == "pull":
+        point = [100.0, 200.0, 0.0]  # the cup on the top face
+    else:  # at the face the direction points into, mid height (spatula: at the floor)
+        axis = 0 if abs(direction[0]) >= abs(direction[2]) else 2
+        point = [100.0, 0.0 if op == "spatula" else 100.0, 0.0]
+        point[axis] = (0.0 if axis == 0 else -100.0) if direction[axis] > 0 else (200.0 if axis == 0 else 100.0)
+    result = crate_verifier.trial(op, point, direction, ActionParams(force_n=force))
+    assert result.peak_force_n <= force * 1.05, result.reason
+    _STAGES.append(result.stage)
+
+
+_STAGES: list = []
+
+
+def test_the_property_test_simulated_most_of_its_examples():
+    assert _STAGES.count("simulated") >= len(_STAGES) // 2, _STAGES
+
+
+def test_breads_slice_no_longer_swings_on_the_cup():
+    """The issue's case: under the old ball-joint pull the slice "succeeded" turned 115 degrees."""
+    from .conftest import SCENES, load_shipped
+
+    scene, task = load_shipped(SCENES / "bread.toml")
+    with Verifier(scene, task) as verifier:
+        old = verifier.trial("pull", [20, 118, 140], [0, 1, 1])  # the old known pull, near the slice's top edge
+        good = verifier.trial("pull", [20, 106, 140], [0, 0, 1])  # the shipped knowledge's pull now
+    assert not old.success and "20 mm suction cup let go" in old.let_go and "peel torque" in old.let_go
+    assert old.moved["Object.3"][1] < 5.0  # it did not swing: the cup held its attitude until it let go
+    assert good.success and good.held and good.moved["Object.3"][1] < 5.0 and good.moved["Object.3"][0] > 50.0
