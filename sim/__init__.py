@@ -12,8 +12,9 @@ along a vector, scene units and scene frame::
     scene = load_scene(task.scene_file, task.unit, task.up)
     with Verifier(scene, task, actions=ActionParams.from_task(task, force_n=40)) as verifier:
         result = verifier.trial("pull", [20, 50, 170.75], [0, 1, 0])
-        result.success, result.reason          # True, 'goal reached: bottom exposed 1.00 >= 0.50'
-        result.to_dict()                       # success, reason, exposed, moved, final_poses, released
+        result.success, result.reason          # True, 'goal reached while held: bottom exposed 1.00 >= 0.50'
+        result.held, result.peak_force_n       # True, the largest force the drive applied (N)
+        result.to_dict()                       # success, reason, held, released, peak_force_n, exposed, ...
         render_png(verifier.world, "after.png", poses=result.final_poses, arrow=(result.point, result.vector, "pull"))
 
 :mod:`sim.verify` describes a trial, :mod:`sim.goal` the goal check,
