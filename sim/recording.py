@@ -71,6 +71,8 @@ class Recorder:
             self.shape = EffectorShape("sphere", radius=float(data) / scale)
         elif kind == "blade":
             self.shape = EffectorShape("blade", vertices=np.asarray(data, dtype=np.float64) / scale)
+        elif kind == "cup":
+            self.shape = EffectorShape("cup", radius=float(data[0]) / scale)
         else:
             self.shape = EffectorShape(kind, radius=float(np.linalg.norm(world.target.half_size)) * 0.08)
         self._step = 0
@@ -91,7 +93,7 @@ class Recorder:
         self._phase = "hold"
         self.check_index = len(self.frames) - 1
         for face in world.task.expose:
-            points_m, free = face_samples(world, face, check)
+            points_m, free = face_samples(world, face, check, effectors=True)  # as the goal check sees it
             self.samples[face] = (points_m / world.scale, free)
 
     def released_step(self, world: World):

@@ -151,14 +151,15 @@ def test_teach_verify_redo_asks_that_operation_again_and_checks_again(capsys, tm
     from pipeline import open_knowledge
 
     answers = tmp_path / "a.answers"
-    answers.write_text("none\nfront\n0, -1, 0\nnone\nr\ntop 0.5 0.928\n0, -1, 2\ny\n")
+    # The first pull drags the slice down into the bin; the redo is the shipped one (knowledge/teach/bread.answers).
+    answers.write_text("none\nfront\n0, -1, 0\nnone\nr\nfront 0.5 0.8\n0, 0, 1\ny\n")
     db = tmp_path / "t.db"
     code, out, _ = cli(capsys, "teach", SCENES / "bread.toml", "--answers", answers, "--kb", db, "--verify")
     assert code == 0, out
     assert out.count("physics: pull") == 2 and "physics: pull succeeds" in out
     with open_knowledge(db) as kb:
         (example,) = kb.examples()
-    assert list(example.operations["pull"].vector) == [0, -1, 2]
+    assert list(example.operations["pull"].vector) == [0, 0, 1]
 
 
 def test_a_bad_answer_names_the_answers_file_and_line(capsys, tmp_path):
@@ -182,10 +183,18 @@ def test_teach_verify_needs_a_goal(capsys, tmp_path):
 
 SHIPPED = sorted(p.stem for p in SCENES.glob("*.toml"))
 
+#: Shipped scenes where no operation reaches the goal under the honest physics (issue 8): box-corner-3's
+#: 10.8 kg box in its corner cannot be freed by a 50 N arm or a 40 mm cup (a sweep of 270 trials per
+#: operation found nothing; knowledge/teach/box-corner-3.answers).
+NOTHING_WORKS = {"box-corner-3"}
+
 
 @pytest.mark.parametrize("name", SHIPPED)
 def test_solve_verify_on_every_shipped_scene_with_the_shipped_knowledge(capsys, name):
     code, out, err = cli(capsys, "solve", SCENES / f"{name}.obj", "--verify", "--json", "--quiet")
+    if name in NOTHING_WORKS:
+        assert code == 1 and not any(r for r in json.loads(out)["result"].values()), err
+        return
     assert code == 0, err
     data = json.loads(out)
     successes = {op: r for op, r in data["result"].items() if r is not None}

@@ -34,9 +34,10 @@ def test_a_weights_file_reads_back_exactly(tmp_path):
 
 
 def test_the_legacy_top1_equals_eval_leave_one_out(shipped):
-    """With the scene's own examples left out, the legacy vector's top-1 is eval's leave-one-out top-1."""
-    suite = [SCENES / f"{name}.toml" for name in ("bread", "cans-shelf", "box-corner", "books-shelf")]
-    fit = fit_weights(suite, shipped, ("pull",), samples=4, seed=0, folds=2)
+    """With the scene's own examples left out, the legacy vector's top-1 is eval's leave-one-out top-1
+    (over all shipped scenes, so that both use every other scene's examples)."""
+    suite = sorted(SCENES.glob("*.toml"))
+    fit = fit_weights(suite, shipped, ("pull",), samples=2, seed=0, folds=2)
     loo = evaluate(suite, mode="leave-one-out", verify=True, ops="pull", adapt=False)
     assert fit.legacy_top1 == loo.rates()["pull"]["top1"].k
     assert fit.fitted_top1 >= fit.legacy_top1  # the legacy vector is one of those tried
