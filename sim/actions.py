@@ -64,16 +64,26 @@ import numpy as np
 
 from analogy.examples import OPERATIONS
 from analogy.errors import BadValueError
+from analogy.formatting import vector_text
 
 from . import geometry
 from ._bullet import p
-from .params import M_PER_MM, ActionParams, CupLimits
+from .params import M_PER_MM, MM_PER_M, ActionParams, CupLimits
 from .world import GRAVITY_M_S2, GROUP_EFFECTOR, MASK_ALL, World
 
 #: Blade width when automatic: this fraction of the target's extent across the vector, clamped (mm).
 BLADE_WIDTH_FRACTION, BLADE_WIDTH_MIN_MM, BLADE_WIDTH_MAX_MM = 0.8, 10.0, 120.0
 #: Automatic blade length: the stroke plus this (mm), so the blade never ends inside the gap.
 BLADE_EXTRA_LENGTH_MM = 40.0
+def _vec_text(v) -> str:
+    return vector_text(v, ".6g")
+
+
+#: A push vector must point into the target: its cosine with the outward normal must be below minus
+#: this (numerical zero: a vector along the surface does not push).
+PUSH_INTO_COS = 1e-6
+#: The outward side of a surface point is probed this fraction of the mesh's size off it.
+OUTWARD_PROBE = 1e-3
 #: Sample points of a cup's disc for the flatness test: rings at these fractions of its
 #: radius, with this many points each (and the centre).
 CUP_RINGS = ((1.0, 16), (0.5, 8))
@@ -191,7 +201,7 @@ def plan(world: World, op: str, point: np.ndarray, vector: np.ndarray, params: A
         return "the vector is zero: no direction to act in"
     direction = vector / norm
     target = world.target
-    mm = world.scale * 1e3  # mm per scene unit
+    mm = world.scale * MM_PER_M  # mm per scene unit
     inside = _inside_other(world, point, params.overlap_mm / mm)
     if inside:
         return inside
@@ -213,32 +223,28 @@ def _inside_other(world: World, point: np.ndarray, tolerance: float) -> str | No
             continue
         depth = geometry.inside_depth(point, body.obj.triangles)
         if depth > tolerance:
-            return f"the point {_fmt(point)} lies {depth * world.scale * 1e3:.1f} mm inside {body.name}"
+            return f"the point {_vec_text(point)} lies {depth * world.scale * MM_PER_M:.1f} mm inside {body.name}"
     return None
-
-
-def _fmt(v) -> str:
-    return "(" + ", ".join(f"{x:.6g}" for x in v) + ")"
 
 
 def _plan_push(world, point, direction, stroke_mm, params: ActionParams) -> Plan | str:
     """The fingertip touches the surface at the point (its centre one radius out along the
     surface normal there), backs off ``gap_mm`` against the vector, and is driven by gap + stroke.
     """
-    radius = params.fingertip_radius_mm * 1e-3
-    gap = params.gap_mm * 1e-3
+    radius = params.fingertip_radius_mm * M_PER_MM
+    gap = params.gap_mm * M_PER_MM
     target = world.target
     nearest, _distance, normal = _surface_point(point, target.obj.triangles)
     rotation, t = world.pose(target)
     outward = rotation @ normal
-    if float(outward @ direction) >= -1e-6:
+    if float(outward @ direction) >= -PUSH_INTO_COS:
         return (
-            f"the push vector {_fmt(direction)} does not point into {target.name} at {_fmt(point)} "
-            f"(outward normal {_fmt(np.round(outward, 3))}): a fingertip can only push"
+            f"the push vector {_vec_text(direction)} does not point into {target.name} at {_vec_text(point)} "
+            f"(outward normal {_vec_text(np.round(outward, 3))}): a fingertip can only push"
         )
     contact = (rotation @ nearest + t) * world.scale
     start = contact + outward * radius - direction * gap
-    end = start + direction * (gap + stroke_mm * 1e-3)
+    end = start + direction * (gap + stroke_mm * M_PER_MM)
     shape = ("sphere", radius)
     identity = np.array([0.0, 0.0, 0.0, 1.0])
     reason, _ = _reachable(world, shape, start, identity, direction, params, "fingertip")
@@ -254,7 +260,7 @@ def _plan_pull(world, point, direction, stroke_mm, params: ActionParams) -> Plan
     nearest, distance, normal = _surface_point(point, triangles)
     mm = world.scale / M_PER_MM
     if distance * mm > params.attach_mm:
-        return f"the pull point {_fmt(point)} is {distance * mm:.1f} mm from {target.name}'s surface (limit {params.attach_mm:g} mm)"
+        return f"the pull point {_vec_text(point)} is {distance * mm:.1f} mm from {target.name}'s surface (limit {params.attach_mm:g} mm)"
     rotation, t = world.pose(target)
     attach = (rotation @ nearest + t) * world.scale  # where that surface point is after settling
     outward = rotation @ normal
@@ -270,7 +276,7 @@ def _plan_pull(world, point, direction, stroke_mm, params: ActionParams) -> Plan
     if not fits:
         smallest = min(params.cup_diameters_mm)
         return (
-            f"the suction cup does not fit at {_fmt(point)}: no cup ({', '.join(f'{d:g}' for d in sorted(params.cup_diameters_mm))} mm) "
+            f"the suction cup does not fit at {_vec_text(point)}: no cup ({', '.join(f'{d:g}' for d in sorted(params.cup_diameters_mm))} mm) "
             f"lies flat on {target.name} there within {params.cup_conformance_mm:g} mm (the {smallest:g} mm cup: "
             f"{cup_fits(nearest, normal, np.asarray(triangles), smallest / mm, params.cup_conformance_mm / mm, mm)})"
         )
@@ -336,7 +342,7 @@ def _surface_point(point, triangles) -> tuple[np.ndarray, float, np.ndarray]:
     normal = np.cross(tri[i, 1] - tri[i, 0], tri[i, 2] - tri[i, 0])
     normal /= np.linalg.norm(normal)
     size = float(np.linalg.norm(tri.reshape(-1, 3).max(axis=0) - tri.reshape(-1, 3).min(axis=0)))
-    if geometry.winding_numbers(nearest + normal * 1e-3 * size, tri)[0] > 0.5:
+    if geometry.winding_numbers(nearest + normal * OUTWARD_PROBE * size, tri)[0] > 0.5:
         normal = -normal  # faces wound the other way: outward is the other side
     return nearest, distance, normal
 
@@ -348,8 +354,8 @@ def blade_vertices(length_m: float, width_m: float, params: ActionParams) -> np.
     slopes from ``blade_edge_mm`` at the edge to ``blade_thickness_mm`` over
     ``bevel_mm``.
     """
-    t, e = params.blade_thickness_mm * 1e-3, params.blade_edge_mm * 1e-3
-    b = min(params.bevel_mm * 1e-3, length_m)
+    t, e = params.blade_thickness_mm * M_PER_MM, params.blade_edge_mm * M_PER_MM
+    b = min(params.bevel_mm * M_PER_MM, length_m)
     w = width_m / 2.0
     corners = [(0.0, 0.0), (-length_m, 0.0), (-length_m, t), (-b, t), (0.0, e)]
     return np.array([(x, y, z) for x, y in corners for z in (-w, w)], dtype=np.float64)
@@ -357,20 +363,20 @@ def blade_vertices(length_m: float, width_m: float, params: ActionParams) -> np.
 
 def _plan_spatula(world, point, direction, stroke_mm, params: ActionParams) -> Plan | str:
     frame = geometry.frame_from_direction(direction, world.up)  # columns: forward, normal, across
-    across_mm = geometry.support_extent(world.target.half_size, frame[:, 2]) * world.scale * 1e3
+    across_mm = geometry.support_extent(world.target.half_size, frame[:, 2]) * world.scale * MM_PER_M
     width_mm = params.blade_width_mm or min(max(BLADE_WIDTH_FRACTION * across_mm, BLADE_WIDTH_MIN_MM), BLADE_WIDTH_MAX_MM)
     length_mm = params.blade_length_mm or stroke_mm + BLADE_EXTRA_LENGTH_MM
-    local = blade_vertices(length_mm * 1e-3, width_mm * 1e-3, params)
+    local = blade_vertices(length_mm * M_PER_MM, width_mm * M_PER_MM, params)
     centre = local.mean(axis=0)
     hull_local = local - centre  # body frame: the blade's vertex centroid, axes = frame
-    gap = params.gap_mm * 1e-3
-    tip = point * world.scale - direction * gap - frame[:, 1] * params.blade_sink_mm * 1e-3
+    gap = params.gap_mm * M_PER_MM
+    tip = point * world.scale - direction * gap - frame[:, 1] * params.blade_sink_mm * M_PER_MM
     start = tip + frame @ centre
     orientation = geometry.quaternion_from_matrix(frame)
-    stroke_end = start + direction * (gap + stroke_mm * 1e-3)
-    lifted = stroke_end + world.up * params.lift_mm * 1e-3
+    stroke_end = start + direction * (gap + stroke_mm * M_PER_MM)
+    lifted = stroke_end + world.up * params.lift_mm * M_PER_MM
     shape = ("blade", hull_local)
-    sink = (params.blade_sink_mm * 1e-3, frame[:, 1])
+    sink = (params.blade_sink_mm * M_PER_MM, frame[:, 1])
     reason, slides_on = _reachable(world, shape, start, orientation, direction, params, "blade", sink)
     if reason:
         return reason
@@ -424,7 +430,7 @@ def _reachable(world, shape, start, orientation, direction, params: ActionParams
     may not go into a static object other than those.
     """
     c = world.client
-    tolerance = params.overlap_mm * 1e-3
+    tolerance = params.overlap_mm * M_PER_MM
     uid = _make_body(world, shape, start, orientation, params)
     quaternion = np.asarray(orientation).tolist()
     try:
@@ -432,7 +438,7 @@ def _reachable(world, shape, start, orientation, direction, params: ActionParams
         for body in world.bodies:
             depth = world.penetration(uid, body.uid)
             if body is world.target and depth > tolerance:
-                return f"the {what} would start {depth * 1e3:.1f} mm inside the target: the vector does not point into it here", ()
+                return f"the {what} would start {depth * MM_PER_M:.1f} mm inside the target: the vector does not point into it here", ()
             if body is not world.target and sink is not None and 0.0 < depth <= sink[0] + tolerance:
                 raised = start + sink[1] * (sink[0] + tolerance)
                 p.resetBasePositionAndOrientation(uid, raised.tolist(), quaternion, physicsClientId=c)
@@ -443,10 +449,10 @@ def _reachable(world, shape, start, orientation, direction, params: ActionParams
                     continue
             if depth > tolerance:
                 role = ("static " if body.static else "") + body.name
-                return f"the {what}'s start position overlaps {role} by {depth * 1e3:.1f} mm", ()
+                return f"the {what}'s start position overlaps {role} by {depth * MM_PER_M:.1f} mm", ()
         statics = [b for b in world.bodies if b.static and b.uid not in slides_on]
         step = _sweep_step(shape)
-        approach = params.approach_mm * 1e-3
+        approach = params.approach_mm * M_PER_MM
         n = int(math.ceil(approach / step)) if approach > 0 else 0
         for k in range(1, n + 1):
             back = min(k * step, approach)
@@ -456,8 +462,8 @@ def _reachable(world, shape, start, orientation, direction, params: ActionParams
                 depth = world.penetration(uid, body.uid)
                 if depth > tolerance:
                     return (
-                        f"the {what} cannot reach the point: {back * 1e3:.0f} mm before its start "
-                        f"(approach {params.approach_mm:g} mm against the vector) it goes {depth * 1e3:.1f} mm "
+                        f"the {what} cannot reach the point: {back * MM_PER_M:.0f} mm before its start "
+                        f"(approach {params.approach_mm:g} mm against the vector) it goes {depth * MM_PER_M:.1f} mm "
                         f"into static {body.name}"
                     ), ()
         return None, tuple(slides_on)

@@ -201,6 +201,8 @@ class PhysicsParams:
 
 #: Metres per millimetre: every action and check figure is in mm, the world in metres.
 M_PER_MM = 1e-3
+#: Millimetres per metre, for reporting metres of the world in millimetres.
+MM_PER_M = 1000.0
 
 #: The longest motion an action may ask for (s): stroke (and lift) at ``speed_mm_s``.
 #: A manipulation stroke takes a second or two; a minute of simulated motion

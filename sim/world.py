@@ -54,7 +54,7 @@ from analogy.task import Task, check_task
 from . import geometry
 from ._bullet import p, quiet
 from .errors import UnstableSceneError
-from .params import PhysicsParams
+from .params import M_PER_MM, MM_PER_M, PhysicsParams
 
 log = logging.getLogger(__name__)
 
@@ -195,12 +195,12 @@ class World:
     def settle_tolerance_mm(self) -> float:
         """How far (mm) an object on furniture may move while settling: settle_fraction x the scene's diagonal
         (an object k layers up a pile: k times this)."""
-        return self.physics.settle_fraction * self.diagonal_m * 1e3
+        return self.physics.settle_fraction * self.diagonal_m * MM_PER_M
 
     @property
     def settle_rate_mm_s(self) -> float:
         """The drift rate and speed (mm/s) under which motion counts as died out: settle_rate_fraction x diagonal / s."""
-        return self.physics.settle_rate_fraction * self.diagonal_m * 1e3
+        return self.physics.settle_rate_fraction * self.diagonal_m * MM_PER_M
 
     # ------------------------------------------------------------------ lifecycle
     def close(self) -> None:
@@ -267,7 +267,7 @@ class World:
         vertices = obj.vertices * self.scale
         margin = 0.0
         if self.physics.static_shape == "auto" and geometry.is_convex(vertices, obj.faces):
-            shape, margin = self._hull_shape(vertices, obj.faces, self.physics.margin_mm * 1e-3, obj.name)
+            shape, margin = self._hull_shape(vertices, obj.faces, self.physics.margin_mm * M_PER_MM, obj.name)
         else:
             shape = p.createCollisionShape(
                 p.GEOM_MESH,
@@ -294,7 +294,7 @@ class World:
 
     def _make_dynamic(self, obj: SceneObject, group: int) -> Body:
         c = self.client
-        margin = self.physics.margin_mm * 1e-3
+        margin = self.physics.margin_mm * M_PER_MM
         vertices = obj.vertices * self.scale
         volume, com, inertia = geometry.mass_properties(vertices, obj.faces)
         override = self.physics.object(obj.name)
@@ -353,7 +353,7 @@ class World:
         if hull is None:  # thinner than any margin we would shrink by: keep the raw points
             hull = np.asarray(points, dtype=np.float64)
         if used != margin:
-            log.info("%s is thin: collision margin %.3g mm instead of %.3g mm", name, used * 1e3, margin * 1e3)
+            log.info("%s is thin: collision margin %.3g mm instead of %.3g mm", name, used * MM_PER_M, margin * MM_PER_M)
         shape = p.createCollisionShape(p.GEOM_MESH, vertices=hull.tolist(), physicsClientId=self.client)
         return shape, used
 
@@ -387,8 +387,8 @@ class World:
         rest = {}
         for b in dynamic:
             now = np.asarray(p.getBasePositionAndOrientation(b.uid, physicsClientId=self.client)[0])
-            rate = float(np.linalg.norm(now - before[b.name])) / (window * dt) * 1e3
-            speed = float(np.linalg.norm(p.getBaseVelocity(b.uid, physicsClientId=self.client)[0])) * 1e3
+            rate = float(np.linalg.norm(now - before[b.name])) / (window * dt) * MM_PER_M
+            speed = float(np.linalg.norm(p.getBaseVelocity(b.uid, physicsClientId=self.client)[0])) * MM_PER_M
             rest[b.name] = self._rest(drift[b.name], depth.get(b.name, 1), rate, speed)
         return drift, rest
 
@@ -460,7 +460,7 @@ class World:
         """(mm, degrees): how far the centre of the object's box moved, and how far it turned."""
         rotation, t = self.pose(body)
         shift = rotation @ body.center + t - body.center
-        return float(np.linalg.norm(shift) * self.scale * 1e3), geometry.rotation_angle_deg(rotation)
+        return float(np.linalg.norm(shift) * self.scale * MM_PER_M), geometry.rotation_angle_deg(rotation)
 
     def lowest(self, body: Body) -> float:
         """Lowest coordinate along up of the object's vertices now, scene units."""
