@@ -526,7 +526,8 @@ def cmd_eval(args) -> int:
 
     if args.plot:
         check_plotting(verify=args.verify)  # fail now, not after a long evaluation
-    mode = "leave-one-out" if args.leave_one_out else "single" if args.single else "kb"
+    mode = ("leave-one-out" if args.leave_one_out else "single" if args.single
+            else "leave-family-out" if args.leave_family_out else "kb")
     evaluation = evaluate(
         args.suite, kb_path=args.kb, mode=mode, single=args.single, verify=args.verify, ops=args.ops,
         workers=args.workers, executor=args.executor, scheduler=args.scheduler,
@@ -540,6 +541,27 @@ def cmd_eval(args) -> int:
         print(f"\ninterrupted: {len(evaluation.scenes)} of {evaluation.total} scenes evaluated; "
               "the files written hold those, marked partial", file=sys.stderr)
         return EXIT_INTERRUPTED
+    return EXIT_OK
+
+
+def cmd_learn(args) -> int:
+    from evaluation.learning import learn
+
+    report = learn(args.suite, args.kb, ops=args.ops, budget=args.budget, workers=args.workers,
+                   options=_solve_options(args), progress=Progress("learn", args.quiet or args.json),
+                   start_from=args.start_from, use_start=not args.alone)
+    counts = {status: sum(1 for r in report if r.status == status)
+              for status in ("added", "duplicate", "nothing", "error", "skipped")}
+    if args.json:
+        _emit_json({"kb": str(args.kb), "counts": counts, "scenes": [
+            {"path": r.path, "scene": r.scene, "status": r.status, "ops": list(r.ops), "detail": r.detail,
+             "example_id": r.example_id} for r in report]})
+    else:
+        width = max([len(r.scene) for r in report] + [5])
+        for r in report:
+            what = f"example {r.example_id} ({', '.join(r.ops)})" if r.status == "added" else r.detail
+            print(f"{r.scene:<{width}}  {r.status:<9}  {what}")
+        print(", ".join(f"{n} {status}" for status, n in counts.items()) + f" ({len(report)} scenes) -> {args.kb}")
     return EXIT_OK
 
 
@@ -831,6 +853,9 @@ def build_parser() -> argparse.ArgumentParser:
     k.add_argument("--leave-one-out", action="store_true",
                    help="solve each scene with the examples of the suite's other scenes (never its own or a copy's)")
     k.add_argument("--single", metavar="SCENE", help="solve every scene with the examples of this one scene only")
+    k.add_argument("--leave-family-out", action="store_true",
+                   help="solve each generated scene without the examples learned on its own family (taught ones "
+                        "stay): transfer across kinds of scene")
     p.add_argument("--kb", metavar="FILE", help="knowledge base the examples come from (default: the shipped one)")
     p.add_argument("--verify", action="store_true", help="simulate the suggestions in pybullet, with fallback")
     _ops_option(p, "evaluate")
@@ -882,6 +907,30 @@ def build_parser() -> argparse.ArgumentParser:
                         "int 'label' and 'obj_info label K NAME' lines; see analogy.generate.cloud)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_generate)
+
+    p = sub.add_parser("learn", help="learn knowledge from simulation: solve, verify and adapt every scene of a suite",
+                       description="Solve every scene of a suite with the knowledge base as it was when the run "
+                                   "started, verify and adapt the suggestions in physics, and store each scene's "
+                                   "verified operations as one new example (origin simulated, with the generated "
+                                   "scene's family and seed and the stroke that worked). Near-duplicates are left "
+                                   "out; each scene is committed on its own, so Ctrl-C keeps what was done and a "
+                                   "second run skips the scenes already learned.")
+    p.add_argument("suite", nargs="+", metavar="SUITE", help="scene files, task files or folders of them")
+    p.add_argument("--kb", metavar="FILE", required=True, help="knowledge base to learn into (created if missing)")
+    p.add_argument("--from", dest="start_from", metavar="FILE",
+                   help="knowledge to solve with besides --kb's own (default: the shipped one)")
+    p.add_argument("--alone", action="store_true", help="solve with --kb's own examples only")
+    _ops_option(p, "learn")
+    p.add_argument("--budget", type=int, default=DEFAULTS.budget, metavar="N",
+                   help=f"most trials per operation (default {DEFAULTS.budget})")
+    p.add_argument("--workers", type=int, default=1, metavar="N", help="worker processes (default 1)")
+    _matching_options(p)
+    p.add_argument("--contact", choices=("exact", "legacy"), default=DEFAULTS.contact,
+                   help=f"contact analysis (default {DEFAULTS.contact})")
+    p.add_argument("--tolerance", type=float, metavar="T", help="contact tolerance in scene units")
+    p.add_argument("--json", action="store_true", help="print what each scene gave as JSON")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_learn)
 
     p = sub.add_parser("fit-weights", help="fit the scorer's weights to physics outcomes on training scenes",
                        description="Simulate, per training scene, the top-1 pair of every candidate weight vector "

@@ -11,6 +11,11 @@
 ``single``        only the examples whose scene name is ``single`` (the
                   dissertation's "taught on one scene" column), for every scene
                   of the suite (the named scene itself included, if present).
+``leave-family-out`` every example of the knowledge base except those learned
+                  on scenes of the scene's own generator family (taught and
+                  imported examples stay, and so do learned ones of other
+                  families): the honest test of transfer across kinds of scene.
+                  A scene's own examples are left out too.
 
 Knowledge travels to workers as :class:`Knowledge`: the text format of
 :mod:`knowledge.textio` plus the example ids, never as pickled user data.
@@ -27,7 +32,7 @@ from knowledge.textio import dumps, loads
 
 from .suite import identity
 
-MODES: tuple[str, ...] = ("kb", "leave-one-out", "single")
+MODES: tuple[str, ...] = ("kb", "leave-one-out", "single", "leave-family-out")
 
 
 @dataclass(frozen=True)
@@ -101,6 +106,18 @@ def leave_one_out(identities, examples) -> list[tuple[int, ...] | None]:
     return result
 
 
+def _family_of(task_path) -> str:
+    """The generator family of a task file's ``[meta]``, "" for a scene not generated (or not loading)."""
+    from analogy.errors import AnalogyError
+    from analogy.task import load_task
+
+    try:
+        meta = load_task(task_path).extra.get("meta")
+    except AnalogyError:
+        return ""
+    return meta.get("family", "") if isinstance(meta, dict) and isinstance(meta.get("family"), str) else ""
+
+
 def check_mode(mode: str, single) -> str:
     """``mode`` if it is one of MODES and ``single`` is given exactly for ``single``; else BadValueError."""
     if mode not in MODES:
@@ -120,5 +137,16 @@ def jobs_for_mode(paths, examples, mode: str, single, kb_file) -> tuple[list[Sce
             scenes = ", ".join(sorted({e.scene for e in examples})) or "(none)"
             raise BadValueError(f"no examples of scene {single!r} in {kb_file}; its scenes: {scenes}")
         return [SceneJob(i, str(p)) for i, p in enumerate(paths)], chosen
+    if mode == "leave-family-out":
+        families = [_family_of(p) for p in paths]
+        identities = [identity(p) for p in paths]
+        jobs = []
+        for i, (p, family, ident) in enumerate(zip(paths, families, identities)):
+            keep = tuple(
+                k for k, e in enumerate(examples)
+                if not (family and e.family == family) and not (ident and example_matches(e, *ident))
+            )  # fmt: skip
+            jobs.append(SceneJob(i, str(p), keep))
+        return jobs, examples
     keep = leave_one_out([identity(p) for p in paths], examples)
     return [SceneJob(i, str(p), k if k is not None else ()) for i, (p, k) in enumerate(zip(paths, keep))], examples

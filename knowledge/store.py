@@ -674,6 +674,11 @@ class KnowledgeBase:
         row = self._db.execute("SELECT value FROM meta WHERE key = ?", (key,)).fetchone()
         return default if row is None else row[0]
 
+    def meta_keys(self, prefix: str = "") -> list[str]:
+        """The meta table's keys that start with ``prefix``, sorted."""
+        rows = self._db.execute("SELECT key FROM meta ORDER BY key").fetchall()
+        return [r[0] for r in rows if r[0].startswith(prefix)]
+
     def set_meta(self, key: str, value: str) -> None:
         """Store ``value`` under ``key`` in the ``meta`` table."""
         with self.transaction() as conn:

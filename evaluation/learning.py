@@ -1,0 +1,201 @@
+"""Knowledge learned from simulation: ``analogy learn``.
+
+Every scene of a suite is solved with the knowledge it starts from (by
+default the shipped knowledge) plus what the knowledge base learned into
+already holds, as they were when the run started (so the result does not
+depend on the order or the number of workers), verified and adapted like ``solve --verify``; each operation that
+reached the goal becomes part of one new example of the scene's target, with
+origin ``simulated``, the generated scene's family and seed, and the stroke
+where one was asked for. An example is left out as a near-duplicate when the
+knowledge base already holds one with the same contact signature (the six
+blocked levels) whose operations cover each new one: a point within
+:data:`SAME_POINT` of the box (relative to its half sizes, canonical frame)
+and a vector within :data:`SAME_ANGLE_DEG`.
+
+Each scene is committed on its own, with a mark in the knowledge base's meta
+table (``learned:<sha256 of the scene file>``), so an interrupted run keeps
+what it committed and a second run over the same suite skips every scene it
+has seen (it adds nothing).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from analogy.constants import DEFAULTS
+from analogy.errors import AnalogyError
+from analogy.examples import OPERATIONS, Example
+from analogy.frames import half_sizes_to_canonical, to_canonical
+from analogy.scene import file_sha256
+from analogy.task import load_task, require_goal
+from pipeline.knowledge import open_knowledge
+from pipeline.options import SolveOptions
+from pipeline.problem import load_problem
+from pipeline.solving import solve
+from pipeline.verifying import check_ops, confirmed_example, verify
+
+from .modes import Knowledge, example_matches
+from .suite import collect_suite
+
+#: Two taught points are the same action when they differ by less than this share of each half size.
+SAME_POINT = 0.1
+#: ... and their vectors by less than this angle (degrees).
+SAME_ANGLE_DEG = 15.0
+
+_MARK = "learned:"
+
+
+@dataclass(frozen=True)
+class Learned:
+    """What one scene gave: ``status`` is added, duplicate, nothing (no operation worked), error or skipped."""
+
+    path: str
+    scene: str
+    status: str
+    ops: tuple[str, ...] = ()
+    detail: str = ""
+    example_id: int | None = None
+
+
+def learn_scene(path: str, knowledge: Knowledge, ops, budget: int, options: SolveOptions) -> tuple[Example | None, str]:
+    """(the example a scene teaches, or None, and why not): solve, verify and adapt one scene."""
+    try:
+        task = load_task(path)
+        require_goal(task)
+        problem = load_problem(task.scene_file, task=task)
+        sha = file_sha256(task.scene_file)
+        examples = [e for e in knowledge.examples() if not example_matches(e, task.scene_file.stem, sha)]
+        if not examples:
+            return None, "no knowledge to solve it with"
+        solution = solve(problem, examples, options)
+        verified = verify(problem, solution, ops=ops, budget=budget)
+    except AnalogyError as exc:
+        return None, f"error: {exc}"
+    example = confirmed_example(verified)
+    if example is None:
+        return None, "no operation reached the goal"
+    meta = task.extra.get("meta") if isinstance(task.extra.get("meta"), dict) else {}
+    family = meta.get("family") if isinstance(meta.get("family"), str) else ""
+    seed = meta.get("seed") if isinstance(meta.get("seed"), int) and meta.get("seed") >= 0 else None
+    index = f", index {meta['index']}" if isinstance(meta.get("index"), int) else ""
+    detail = f"learned by analogy learn{f' on {family} seed {seed}{index}' if family else ''}; {example.origin_detail}"
+    return dataclasses.replace(example, family=family, seed=seed, origin_detail=detail), ""
+
+
+def covered(new: Example, known) -> bool:
+    """True when some example of ``known`` has ``new``'s contact signature and an equivalent action for
+    each of ``new``'s operations (see the module docstring)."""
+    for old in known:  # points and vectors are compared in the canonical frame, whatever each scene's up
+        if not np.array_equal(old.levels, new.levels):
+            continue
+        if all(_same(new, old, op) for op in OPERATIONS if new.operations.get(op) is not None):
+            return True
+    return False
+
+
+def _same(new: Example, old: Example, op: str) -> bool:
+    a, b = new.operations.get(op), old.operations.get(op)
+    if b is None:
+        return False
+    rel_a = to_canonical(a.point - new.center, new.up) / half_sizes_to_canonical(new.half_size, new.up)
+    rel_b = to_canonical(b.point - old.center, old.up) / half_sizes_to_canonical(old.half_size, old.up)
+    if np.abs(rel_a - rel_b).max() > SAME_POINT:
+        return False
+    va, vb = to_canonical(a.vector, new.up), to_canonical(b.vector, old.up)
+    cos = float(va @ vb / (np.linalg.norm(va) * np.linalg.norm(vb)))
+    return cos >= np.cos(np.radians(SAME_ANGLE_DEG))
+
+
+def learn(suite, kb_path, ops=DEFAULTS.ops, budget: int = DEFAULTS.budget, workers: int = 1,
+          options: SolveOptions | None = None, progress=None, start_from=None, use_start: bool = True) -> list[Learned]:
+    """Learn from every scene of ``suite`` into knowledge base file ``kb_path`` (see the module docstring).
+
+    start_from : the knowledge base the scenes are solved with besides ``kb_path``'s own examples
+                 (None: the shipped one); ``use_start=False`` solves with ``kb_path``'s alone
+    progress(done, total) after each scene. KeyboardInterrupt stops after the scenes committed so far.
+    """
+    start = []
+    if use_start:
+        with open_knowledge(start_from) as base:
+            start = base.examples()
+    options = options or SolveOptions()
+    ops = check_ops(ops)
+    paths = [str(p) for p in collect_suite(suite)]
+    report: list[Learned] = []
+    with open_knowledge(kb_path, create=True) as kb:
+        snapshot = start + kb.examples()
+        seen = {key[len(_MARK):] for key in kb.meta_keys(_MARK)}
+        todo = []
+        for path in paths:
+            sha = _scene_sha(path)
+            if sha is not None and sha in seen:
+                report.append(Learned(path, Path(path).stem, "skipped", detail="learned in an earlier run"))
+            else:
+                todo.append((path, sha))
+        knowledge = Knowledge.of(snapshot)
+        work = functools.partial(_learn_one, knowledge=knowledge, ops=ops, budget=budget, options=options)
+        known = list(snapshot)
+        done = len(report)
+        for (path, sha), (example, why) in zip(todo, _map(work, [p for p, _ in todo], workers)):
+            with kb.transaction():
+                if example is None:
+                    entry = Learned(path, Path(path).stem, "error" if why.startswith("error") else "nothing",
+                                    detail=why)
+                elif covered(example, known):
+                    entry = Learned(path, example.scene, "duplicate", _ops(example), "an equivalent example is known")
+                else:
+                    new_id = kb.add(example)
+                    known.append(dataclasses.replace(example, id=new_id))
+                    entry = Learned(path, example.scene, "added", _ops(example), example_id=new_id)
+                if sha is not None:
+                    kb.set_meta(_MARK + sha, json.dumps({"scene": entry.scene, "status": entry.status}))
+            report.append(entry)
+            done += 1
+            if progress is not None:
+                progress(done, len(paths))
+    return report
+
+
+def _learn_one(path: str, knowledge: Knowledge, ops, budget: int, options: SolveOptions):
+    return learn_scene(path, knowledge, ops, budget, options)
+
+
+def _map(work, items, workers: int):
+    """``work`` over ``items`` in order: here, or in ``workers`` spawned processes (results in order)."""
+    if workers <= 1 or len(items) <= 1:
+        for item in items:
+            yield work(item)
+        return
+    import multiprocessing
+
+    from .executors import _sigint_ignored, _worker_init
+
+    context = multiprocessing.get_context("spawn")
+    with _sigint_ignored():
+        pool = context.Pool(processes=min(workers, len(items)), initializer=_worker_init)
+    try:
+        yield from pool.imap(work, items, chunksize=1)
+    except BaseException:
+        pool.terminate()
+        raise
+    else:
+        pool.close()
+    finally:
+        pool.join()
+
+
+def _ops(example: Example) -> tuple[str, ...]:
+    return tuple(op for op in OPERATIONS if example.operations.get(op) is not None)
+
+
+def _scene_sha(task_path: str) -> str | None:
+    try:
+        return file_sha256(load_task(task_path).scene_file)
+    except (AnalogyError, OSError):
+        return None
