@@ -35,6 +35,7 @@ from .verifying import (
     check_ops,
     check_taught,
     confirmed_example,
+    open_verifier,
     sim_settings,
     simulate,
     simulation_to_dict,
@@ -44,7 +45,7 @@ from .verifying import (
 
 __all__ = [
     "Candidate", "Problem", "SimSettings", "Solution", "SolveOptions", "Suggestion", "Trial", "VerifiedSolution",
-    "check_ops", "check_taught", "confirmed_example", "knowledge_path", "load_problem", "open_knowledge",
+    "check_ops", "check_taught", "confirmed_example", "knowledge_path", "load_problem", "open_knowledge", "open_verifier",
     "save_example", "sim_settings", "simulate", "simulation_to_dict", "solution_to_dict", "solve", "verified_to_dict",
     "verify",
 ]
