@@ -10,6 +10,11 @@ Points (scene units, scene frame):
                          bottom -> top and v back -> front
 - ``front-top``          the midpoint of the edge two faces share
 
+On a turned target (its oriented box, :mod:`analogy.oriented`) faces,
+face coordinates and edges are those of the oriented box, named by the
+scene direction their outward normal is closest to; ``x, y, z`` stays
+scene coordinates.
+
 Vectors (scene frame): ``x, y, z``; an axis ``+x`` / ``-z``; or a face name,
 meaning that face's outward direction (``front`` in a y-up scene is +z).
 
@@ -26,6 +31,7 @@ import numpy as np
 from .boxes import Box, edge_point, face_point
 from .errors import BadValueError
 from .frames import FACE_INDEX, FACES, from_canonical, scene_normals
+from .oriented import OrientedBox
 
 _AXES = {"x": 0, "y": 1, "z": 2}
 _SPLIT = re.compile(r"[,\s]+")
@@ -40,8 +46,16 @@ def _numbers(text: str) -> list[float] | None:
     return values
 
 
-def parse_point(text: str, box: Box, up: str) -> np.ndarray:
-    """(3,) scene-frame point from an answer; ``box`` is the target's scene-frame AABB."""
+def parse_point(text: str, box, up: str) -> np.ndarray:
+    """(3,) scene-frame point from an answer; ``box`` is the target's scene-frame AABB (a Box)
+    or its :class:`~analogy.oriented.OrientedBox`."""
+    if isinstance(box, OrientedBox):
+        if box.aligned:
+            return parse_point(text, box.local, up)
+        values = _numbers(text.strip())
+        if values is not None:
+            return parse_point(text, box.local, up)
+        return box.to_scene(parse_point(text, box.local, up))
     text = text.strip().lower()
     if not text:
         raise BadValueError("empty answer; type x, y, z, a face like 'top' or 'top 0.5 0.9', an edge like 'front-top', or 'none'")

@@ -38,6 +38,21 @@ class Tolerances:
                         modelling program's float noise (the reference scenes have 0.0004 mm).
     json_zero           numbers below this (scene units, or unitless) are printed as 0.0 in
                         JSON, so -0.0 and float noise give stable bytes.
+    box_aligned_rad     an upright object's box keeps the scene's axes (it is its AABB, bit for bit)
+                        when its minimal footprint rectangle is turned less than this from them
+                        (radians): 1e-7 is float noise of exported coordinates, far below any
+                        turn a camera or a person makes (a 300 mm box turned by it moves 0.03 um).
+    box_round           a footprint is round (no direction of its own: the box keeps the scene's
+                        axes) when the rectangles at 45 degrees from the minimal one and along the
+                        scene's axes are within this fraction of its area (unitless): a 32-sided
+                        cylinder gives 1 %, a square box 100 %.
+    box_tilt            an object is tilted (its box is not upright) when a box along one of its
+                        face directions has less than 1 - this of the upright box's volume
+                        (unitless): a book leaning 3 degrees gives 0.80, a lying 32-sided
+                        cylinder 0.99 (not tilted).
+    box_tilt_candidates face directions (largest groups of triangle normals) tried for a tilted box.
+    box_normal_group    triangle normals equal to this (unitless, per component) are one face
+                        direction when looking for a tilted box.
     """
 
     contact_mm: float = 3.0
@@ -50,6 +65,11 @@ class Tolerances:
     teach_point_relative: float = 0.02
     near_gap_mm: float = 0.01
     json_zero: float = 1e-9
+    box_aligned_rad: float = 1e-7
+    box_round: float = 0.02
+    box_tilt: float = 0.05
+    box_tilt_candidates: int = 12
+    box_normal_group: float = 1e-6
 
 
 @dataclass(frozen=True)

@@ -38,6 +38,13 @@ All geometry is done in the canonical frame (y-up, front = +z, right = +x,
 see :mod:`analogy.frames`); a z-up scene is converted first, which is an exact
 coordinate permutation and sign change, so face names follow the scene's up
 axis and the results do not depend on it. Tolerances are in scene units.
+
+``exact`` works on every object's *oriented* box (:mod:`analogy.oriented`):
+each object's sides are those of its own box, measured with the whole scene
+turned into that object's frame, so a book turned 30 degrees on a shelf has
+its six real sides. Objects whose box is the AABB (axes exactly the scene's)
+are measured in the scene frame exactly as before. ``legacy`` keeps the
+axis-aligned boxes of the original.
 """
 
 from __future__ import annotations
@@ -50,6 +57,7 @@ import numpy as np
 from .constants import TOL
 from .errors import BadValueError
 from .frames import CANONICAL_NORMALS, FACES, UNITS, check_unit, to_canonical
+from .oriented import object_box
 
 if TYPE_CHECKING:
     from .scene import Scene
@@ -88,6 +96,7 @@ class Contacts:
     fractions: np.ndarray
     method: str
     tolerance: float
+    boxes: tuple = ()  #: per object, the OrientedBox the sides belong to (empty: not recorded)
 
     def of(self, scene: "Scene", name: str) -> tuple[np.ndarray, np.ndarray]:
         """(6,) levels and (6,) fractions of the object called ``name`` of ``scene``."""
@@ -115,12 +124,25 @@ def analyse_contacts(scene: "Scene", method: str = "exact", tolerance: float | N
     if method not in METHODS:
         raise BadValueError(f"unknown contact method {method!r}; methods are {', '.join(METHODS)}")
     tol = default_tolerance(scene.unit) if tolerance is None else check_tolerance(tolerance)
+    boxes = tuple(object_box(o, scene.up, method) for o in scene.objects)
     meshes = [(to_canonical(o.vertices, scene.up), o.faces) for o in scene.objects]
     if method == "legacy":
         levels, fractions = legacy_contacts(meshes, tol)
-    else:
-        levels, fractions = exact_contacts(meshes, tol)
-    return Contacts(levels=levels, fractions=fractions, method=method, tolerance=tol)
+        return Contacts(levels=levels, fractions=fractions, method=method, tolerance=tol, boxes=boxes)
+    levels = np.zeros((len(meshes), 6), dtype=np.int64)
+    fractions = np.zeros((len(meshes), 6), dtype=np.float64)
+    frames: dict[bytes, list[int]] = {}
+    for i, box in enumerate(boxes):
+        frames.setdefault(b"" if box.aligned else box.axes.tobytes(), []).append(i)
+    for key, rows in frames.items():
+        if key:  # the scene turned into these objects' own frame
+            axes = boxes[rows[0]].axes
+            turned = [(to_canonical(o.vertices @ axes, scene.up), o.faces) for o in scene.objects]
+        else:
+            turned = meshes
+        lv, fr = exact_contacts(turned, tol, rows=rows)
+        levels[rows], fractions[rows] = lv[rows], fr[rows]
+    return Contacts(levels=levels, fractions=fractions, method=method, tolerance=tol, boxes=boxes)
 
 
 def check_tolerance(tolerance) -> float:
@@ -475,12 +497,13 @@ def _blocked_cells(surface, cell, depth, owner, closed, sign: int, tol: float, m
 
 
 def exact_contacts(meshes: Sequence[tuple[np.ndarray, np.ndarray]], tolerance: float,
-                   resolution: int = RESOLUTION) -> tuple[np.ndarray, np.ndarray]:
+                   resolution: int = RESOLUTION, rows=None) -> tuple[np.ndarray, np.ndarray]:
     """Blocked sides measured on the meshes (see the module docstring).
 
     meshes     : sequence of (vertices (n, 3) float, faces (m, 3) int), canonical frame
     tolerance  : contact distance along a side's normal, same units as the vertices
     resolution : grid cells on the long edge of each side's rectangle
+    rows       : the objects to measure (default all); the other rows stay 0
     Returns levels (n_objects, 6) int64 and fractions (n_objects, 6) float64, FACES order.
     """
     tol = check_tolerance(tolerance)
@@ -492,7 +515,7 @@ def exact_contacts(meshes: Sequence[tuple[np.ndarray, np.ndarray]], tolerance: f
     fractions = np.zeros((n, 6), dtype=np.float64)
     near = np.all((pack.lo[:, None] <= pack.hi[None] + tol) & (pack.lo[None] <= pack.hi[:, None] + tol), axis=2)
     np.fill_diagonal(near, False)
-    for a in range(n):
+    for a in range(n) if rows is None else rows:
         coplanar, slack = _margins(tol, pack.lo[a], pack.hi[a])
         # the object itself (owner 0) and the neighbours within tol of its AABB (owners 1...)
         ids = np.r_[a, np.flatnonzero(near[a])]

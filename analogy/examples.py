@@ -15,6 +15,7 @@ import numpy as np
 
 from .boxes import Box
 from .frames import FACES, half_sizes_to_canonical
+from .oriented import object_box
 
 #: The manipulation operations, in the order they are taught and reported.
 OPERATIONS: tuple[str, ...] = ("push", "pull", "spatula")
@@ -89,9 +90,28 @@ class Example:
 
 
 def example_of(scene, target: str, levels, fractions, contact_method: str, operations: dict,
-               origin: str = "taught", origin_detail: str = "") -> Example:
-    """An Example of object ``target`` of a loaded ``scene`` (its box, file, hash, unit, up)."""
-    box = scene.object(target).box
+               origin: str = "taught", origin_detail: str = "", in_box_frame: bool = True) -> Example:
+    """An Example of object ``target`` of a loaded ``scene`` (its box, file, hash, unit, up).
+
+    ``operations`` are in the scene frame. When the target's box (see
+    :func:`analogy.oriented.object_box`, oriented unless ``contact_method`` is
+    legacy) is turned and ``in_box_frame`` is true, the example is stored in
+    its box's frame: the target as if turned back to the scene's axes about
+    its box centre (points ``c + R.T (p - c)``, vectors ``R.T v``), which is
+    what the scorer and the transfer read; with ``in_box_frame`` false (to
+    simulate it on its own scene) the box is the AABB and the operations stay
+    as given.
+    """
+    obj = scene.object(target)
+    box = obj.box
+    oriented = object_box(obj, scene.up, contact_method)
+    if in_box_frame and not oriented.aligned:
+        centre, axes = oriented.center, oriented.axes
+        box = Box(centre, oriented.half_size)
+        operations = {
+            op: None if o is None else Operation(point=centre + (o.point - centre) @ axes, vector=o.vector @ axes)
+            for op, o in operations.items()
+        }
     return Example(
         scene=scene.name,
         target=target,

@@ -5,6 +5,12 @@
 source examples x top rotations, each with the transferred point (on the
 target's box), the point moved onto the target's mesh, and the vector, per
 operation, in the target scene's units and frame.
+
+With ``exact`` contacts the target's box is its oriented box
+(:mod:`analogy.oriented`): contacts, scoring and transfer work in the
+target's own frame, and the suggestions are turned back into the scene
+frame. With ``legacy`` contacts it is the axis-aligned box, as the original
+had it.
 """
 
 from __future__ import annotations
@@ -18,6 +24,7 @@ from .constants import DEFAULTS, TOL
 from .contact import analyse_contacts
 from .examples import OPERATIONS, Example, ExampleList
 from .frames import FACES, half_sizes_to_canonical
+from .oriented import OrientedBox, object_box
 from .rotations import NAMES
 from .scene import Scene
 from .scoring import LEGACY, Weights, rank, score_matrix
@@ -28,7 +35,7 @@ from .transfer import closest_surface_points, transfer_to_scene
 class Suggestion:
     """Where to act and in which direction: (3,) arrays, target scene units and frame.
 
-    point         : on the target's axis-aligned box
+    point         : on the target's box (oriented, or axis-aligned with legacy contacts)
     surface_point : the closest point of the target's mesh to ``point``
     vector        : force direction, as taught (not normalised)
     """
@@ -62,6 +69,7 @@ class Solution:
     fractions: np.ndarray
     contact_method: str
     candidates: tuple[Candidate, ...]
+    axes: np.ndarray | None = None  #: (3, 3) the box's local axes (columns) in the scene frame; None: the scene's
 
 
 def target_contacts(scene: Scene, target: str, method: str = "exact", tolerance: float | None = None):
@@ -90,7 +98,9 @@ def solve(
     source = examples if hasattr(examples, "arrays") else ExampleList(examples)
     obj = scene.object(target)
     levels, fractions = target_contacts(scene, target, contact_method, tolerance)
-    box = obj.box
+    oriented = object_box(obj, scene.up, contact_method)
+    box = obj.box if oriented.aligned else oriented.scene_box()
+    turned = None if oriented.aligned else oriented
     candidates: list[Candidate] = []
     if len(source):
         ex_levels, ex_halves = source.arrays()
@@ -105,20 +115,27 @@ def solve(
                     score=float(match.score),
                     example_rank=match.example_rank,
                     rotation_rank=match.rotation_rank,
-                    suggestions=_transfer_all(example, match.rotation, scene, obj, box),
+                    suggestions=_transfer_all(example, match.rotation, scene, obj, box, turned),
                 )
             )
-    return Solution(scene, target, box, levels, fractions, contact_method, tuple(candidates))
+    return Solution(scene, target, box, levels, fractions, contact_method, tuple(candidates),
+                    None if turned is None else turned.axes)
 
 
-def _transfer_all(example: Example, rotation: int, scene: Scene, obj, box: Box) -> dict:
-    """op -> Suggestion (or None) for one candidate: each taught operation carried onto the target."""
+def _transfer_all(example: Example, rotation: int, scene: Scene, obj, box: Box, turned: OrientedBox | None) -> dict:
+    """op -> Suggestion (or None) for one candidate: each taught operation carried onto the target
+    (``turned``: the target's oriented box, the transfer made in its frame and turned back)."""
     moved = {}
     for op in OPERATIONS:
         taught = example.operations.get(op)
-        moved[op] = None if taught is None else transfer_to_scene(
-            taught.point, taught.vector, example.box, example.up, box, scene.up, rotation
-        )
+        if taught is None:
+            moved[op] = None
+        elif turned is None:
+            moved[op] = transfer_to_scene(taught.point, taught.vector, example.box, example.up, box, scene.up, rotation)
+        else:
+            p, v = transfer_to_scene(taught.point, taught.vector, example.box, example.up, turned.local, scene.up,
+                                     rotation)
+            moved[op] = (turned.to_scene(p), turned.to_scene(v))
     return suggestions_on_mesh(moved, obj)
 
 
@@ -149,11 +166,20 @@ def solution_to_dict(solution: Solution) -> dict:
         "unit": solution.scene.unit,
         "up": solution.scene.up,
         "contact_method": solution.contact_method,
-        "target_box": {"center": _vec(solution.box.center), "half_size": _vec(solution.box.half_size)},
+        "target_box": _box_dict(solution),
         "contacts": {f: int(lv) for f, lv in zip(FACES, solution.levels)},
         "blocked_fraction": {f: float(round(x, 6)) for f, x in zip(FACES, solution.fractions)},
         "candidates": [_candidate_dict(c) for c in solution.candidates],
     }
+
+
+def _box_dict(solution: Solution) -> dict:
+    """The target's box: scene-frame centre, half sizes along its own axes, and (only for a
+    turned box) ``axes``, its local x, y, z axes as scene-frame unit vectors."""
+    box = {"center": _vec(solution.box.center), "half_size": _vec(solution.box.half_size)}
+    if solution.axes is not None:
+        box["axes"] = [_vec(column) for column in np.asarray(solution.axes).T]
+    return box
 
 
 def _candidate_dict(c: Candidate) -> dict:

@@ -21,6 +21,7 @@ from .errors import AnalogyError, BadValueError
 from .examples import OPERATIONS, Example, Operation, example_of
 from .formatting import vector_text
 from .frames import FACES, unit_scale
+from .oriented import OrientedBox, aligned_box, object_box
 from .scene import Scene
 
 LEVEL_WORDS = {0: "free", 1: "partial", 2: "full"}
@@ -67,11 +68,13 @@ def ask_until_valid(ask, say, prompt: str, parse, strict: bool):
             say(f"  {exc}")
 
 
-def check_point_near(point, scene: Scene, target: str) -> np.ndarray:
-    """Return ``point`` if it lies on (or within tolerance of) the target's box surface."""
-    box = scene.object(target).box
-    tolerance = max(TOL.teach_point_mm * unit_scale("mm", scene.unit), TOL.teach_point_relative * float(np.linalg.norm(box.size)))
-    distance = float(box.distance_to_surface(point)[0])
+def check_point_near(point, scene: Scene, target: str, box: OrientedBox | None = None) -> np.ndarray:
+    """Return ``point`` if it lies on (or within tolerance of) the target's box surface
+    (``box``: its oriented box; default its AABB)."""
+    oriented = aligned_box(scene.object(target).vertices) if box is None else box
+    local = oriented.local
+    tolerance = max(TOL.teach_point_mm * unit_scale("mm", scene.unit), TOL.teach_point_relative * float(np.linalg.norm(local.size)))
+    distance = float(local.distance_to_surface(point if oriented.aligned else oriented.to_local(point))[0])
     if distance > tolerance:
         raise BadValueError(
             f"that point is {distance:.1f} {scene.unit} from {target}'s surface (at most {tolerance:.1f}); "
@@ -100,7 +103,7 @@ def teach_dialogue(
     else:
         target = scene.object(target).name
     index = scene.index(target)
-    box = scene.objects[index].box
+    box = object_box(scene.objects[index], scene.up, contacts.method)
     say(f"Target {target}: blocked {blocked_summary(contacts.levels[index])}")
     operations = {}
     for op in OPERATIONS:
@@ -108,7 +111,7 @@ def teach_dialogue(
             ask,
             say,
             f"{op} point (x, y, z | face [u v] | edge like front-top | none): ",
-            lambda a: None if is_none(a) else check_point_near(parse_point(a, box, scene.up), scene, target),
+            lambda a: None if is_none(a) else check_point_near(parse_point(a, box, scene.up), scene, target, box),
             strict,
         )
         if point is None:
@@ -116,11 +119,13 @@ def teach_dialogue(
             continue
         vector = ask_until_valid(ask, say, f"{op} vector (x, y, z | axis like -z | face name): ", lambda a: parse_vector(a, scene.up), strict)
         operations[op] = Operation(point=point, vector=vector)
-    example = example_of(
-        scene, target, contacts.levels[index], contacts.fractions[index], contacts.method, operations, origin="taught"
-    )
+    taught = (scene, target, contacts.levels[index], contacts.fractions[index], contacts.method, operations)
+    example = example_of(*taught, origin="taught")
     say(example_summary(example))
-    for warning in check(example) if check is not None else ():
+    if not box.aligned:
+        say("  (the target is turned: the example is stored in its box's own frame)")
+    on_scene = example if box.aligned else example_of(*taught, origin="taught", in_box_frame=False)
+    for warning in check(on_scene) if check is not None else ():
         say(f"warning: {warning}")
     save = ask_until_valid(ask, say, "Save this example? [y/n]: ", _yes_no, strict)
     return example if save else None

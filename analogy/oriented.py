@@ -1,0 +1,206 @@
+"""Oriented boxes: every object's box turned with the object, and the target's own frame.
+
+An :class:`OrientedBox` is a :class:`~analogy.boxes.Box` in a *local frame*
+plus the rotation ``axes`` (3, 3) from that frame to the scene frame (its
+columns are the box's edges' directions in the scene frame): a local point
+``q`` is the scene point ``axes @ q``, a scene point ``p`` is the local point
+``axes.T @ p`` (a rotation about the scene origin, so ``local.center`` is
+``axes.T @ center``). Units are the scene's.
+
+How the box is chosen (:func:`oriented_box`):
+
+1. *Upright*: the minimal-area rectangle of the object's footprint (its
+   vertices projected along the scene's up axis; rotating calipers on the
+   2D convex hull, :func:`analogy.hull.min_area_rectangle`), times the
+   object's height. The box keeps the scene's axes, and is the AABB itself
+   (axes exactly the identity), when that rectangle is turned by less than
+   ``TOL.box_aligned_rad`` from them, or when the footprint is *round*: the
+   rectangle turned 45 degrees from the minimal one, and the axis-aligned
+   one, are both within ``TOL.box_round`` of its area (a 32-sided cylinder:
+   1 %), so it has no direction of its own. The shipped scenes, all
+   axis-aligned, get exactly their AABBs, so every number they give is
+   unchanged; a can's box always keeps the scene's axes.
+2. *Tilted*: for each of the directions of the object's largest faces (the
+   mesh's own triangles' normals, grouped, by area), the minimal box with
+   one face along that direction. An object is **tilted** when the best of
+   those boxes has less than ``1 - TOL.box_tilt`` of the upright box's
+   volume (a book leaning 15 degrees: 0.72 of it; a cylinder standing
+   upright or lying on a face: no smaller box, so upright). Otherwise it is
+   upright.
+
+The box's axes are then renamed (a signed permutation, one of the 24
+rotations of a cuboid) so that they are the proper rotation closest to the
+scene's axes (largest trace): the local +x axis is the box edge nearest to
+scene +x, and so on. So the face names of the target's own frame (top,
+front, ...) are those of its faces whose outward normals are closest to
+those directions of the scene frame, as task files and the output mean
+them. A box turned by exactly 45 degrees has two equally close namings; the
+first in :data:`analogy.rotations.NAMES` order wins.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .boxes import Box
+from .constants import TOL
+from .frames import check_up
+from .hull import min_area_rectangle, rectangle_area
+from .rotations import ROTATIONS
+
+_UP_INDEX = {"y": 1, "z": 2}
+
+#: Face directions tried for a tilted box: this many largest groups of the mesh's triangle normals.
+_TILT_CANDIDATES = TOL.box_tilt_candidates
+
+
+@dataclass(frozen=True)
+class OrientedBox:
+    """A box turned with its object.
+
+    local : Box in the local frame (``axes.T @`` scene coordinates), scene units
+    axes  : (3, 3) float64 rotation, columns = the box's local x, y, z axes in the scene frame
+    tilted: True when the box is not upright (its local up is not the scene's up)
+    """
+
+    local: Box
+    axes: np.ndarray
+    tilted: bool = False
+
+    @property
+    def center(self) -> np.ndarray:
+        """(3,) the box centre in the scene frame."""
+        return self.axes @ self.local.center
+
+    @property
+    def half_size(self) -> np.ndarray:
+        """(3,) half edge lengths along the local axes."""
+        return self.local.half_size
+
+    @property
+    def aligned(self) -> bool:
+        """True when the axes are exactly the scene's (the box is the AABB)."""
+        return bool(np.array_equal(self.axes, np.eye(3)))
+
+    def to_local(self, vectors) -> np.ndarray:
+        """Scene-frame points or directions (..., 3) in the local frame."""
+        return np.asarray(vectors, dtype=np.float64) @ self.axes
+
+    def to_scene(self, vectors) -> np.ndarray:
+        """Local-frame points or directions (..., 3) in the scene frame."""
+        return np.asarray(vectors, dtype=np.float64) @ self.axes.T
+
+    def scene_box(self) -> Box:
+        """The box as the original stores it: scene-frame centre, local half sizes."""
+        return Box(center=self.center, half_size=self.local.half_size)
+
+
+def aligned_box(vertices) -> OrientedBox:
+    """The AABB of ``vertices`` (n, 3) as an OrientedBox with identity axes."""
+    return OrientedBox(local=Box.from_points(vertices), axes=np.eye(3))
+
+
+def oriented_box(vertices, up: str, faces=None) -> OrientedBox:
+    """The oriented box of an object's mesh (see the module docstring for the rule).
+
+    vertices : (n, 3) scene frame and units; faces : (m, 3) its triangles (for
+    the tilt candidates; without them the object is taken as upright).
+    """
+    up_i = _UP_INDEX[check_up(up)]
+    v = np.asarray(vertices, dtype=np.float64)
+    plane = [a for a in range(3) if a != up_i]
+    foot = v[:, plane]
+    aabb = Box.from_points(v)
+    aabb_area = float(np.prod(2.0 * aabb.half_size[plane]))
+    try:
+        area, angle, _, _ = min_area_rectangle(foot)
+    except Exception:  # a footprint on one line: nothing to turn
+        return aligned_box(v)
+    height = float(2.0 * aabb.half_size[up_i])
+    folded = (angle + np.pi / 4.0) % (np.pi / 2.0) - np.pi / 4.0
+    round_ = max(aabb_area, rectangle_area(foot, angle + np.pi / 4.0)) <= area * (1.0 + TOL.box_round)
+    if abs(folded) <= TOL.box_aligned_rad or round_:
+        upright = (aabb_area * height, np.eye(3))
+    else:
+        upright = (area * height, _turn_about(up_i, plane, angle))
+    best_volume, axes = upright
+    tilted = False
+    if faces is not None and len(faces):
+        for normal in _face_directions(v, faces):
+            candidate = _box_along(v, normal)
+            if candidate[0] < upright[0] * (1.0 - TOL.box_tilt) and candidate[0] < best_volume:
+                best_volume, axes, tilted = candidate[0], candidate[1], True
+    if not tilted and np.array_equal(axes, np.eye(3)):
+        return aligned_box(v)
+    axes = _closest_to_scene(axes)
+    local = Box.from_points(v @ axes)
+    return OrientedBox(local=local, axes=axes, tilted=tilted)
+
+
+def _turn_about(up_i: int, plane: list[int], angle: float) -> np.ndarray:
+    """(3, 3) rotation by ``angle`` about the up axis, taking plane[0] to (cos, sin) in the plane."""
+    c, s = np.cos(angle), np.sin(angle)
+    axes = np.zeros((3, 3))
+    axes[up_i, up_i] = 1.0
+    a, b = plane
+    axes[a, a], axes[b, a] = c, s  # first local in-plane axis
+    axes[a, b], axes[b, b] = -s, c
+    if np.linalg.det(axes) < 0:  # (z, x) plane of a y-up scene: keep it proper
+        axes[:, b] *= -1.0
+    return axes
+
+
+def _face_directions(vertices, faces) -> list[np.ndarray]:
+    """Unit normals of the mesh's largest face groups (normals equal to 1e-6 grouped), largest first."""
+    t = vertices[np.asarray(faces, dtype=np.int64)]
+    n = np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0])
+    area = np.linalg.norm(n, axis=1)
+    ok = area > 0
+    n, area = n[ok] / area[ok, None], area[ok]
+    # a face and its opposite give the same box: fold to one hemisphere
+    flip = (n[:, 0] < 0) | ((n[:, 0] == 0) & ((n[:, 1] < 0) | ((n[:, 1] == 0) & (n[:, 2] < 0))))
+    n[flip] *= -1.0
+    keys, inverse = np.unique(np.round(n / TOL.box_normal_group), axis=0, return_inverse=True)
+    totals = np.bincount(inverse.reshape(-1), weights=area, minlength=len(keys))
+    order = np.argsort(-totals, kind="stable")[:_TILT_CANDIDATES]
+    out = []
+    for k in order:
+        members = inverse.reshape(-1) == k
+        mean = (n[members] * area[members, None]).sum(axis=0)
+        out.append(mean / np.linalg.norm(mean))
+    return out
+
+
+def _box_along(vertices, normal) -> tuple[float, np.ndarray]:
+    """(volume, axes) of the minimal box with one axis along ``normal`` (3,) unit."""
+    helper = np.eye(3)[int(np.argmin(np.abs(normal)))]
+    e1 = np.cross(normal, helper)
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(normal, e1)
+    area, angle, _, _ = min_area_rectangle(np.c_[vertices @ e1, vertices @ e2])
+    c, s = np.cos(angle), np.sin(angle)
+    a1 = c * e1 + s * e2
+    a2 = -s * e1 + c * e2
+    height = float(np.ptp(vertices @ normal))
+    axes = np.c_[a1, a2, normal]
+    if np.linalg.det(axes) < 0:
+        axes[:, 2] *= -1.0
+    return area * height, axes
+
+
+def _closest_to_scene(axes: np.ndarray) -> np.ndarray:
+    """``axes @ P`` for the signed permutation P (of the 24 rotations) with the largest trace."""
+    options = np.einsum("ij,rjk->rik", axes, ROTATIONS.astype(np.float64))
+    traces = np.trace(options, axis1=1, axis2=2)
+    best = int(np.flatnonzero(traces >= traces.max() - 1e-12)[0])
+    return options[best]
+
+
+def object_box(obj, up: str, method: str = "exact") -> OrientedBox:
+    """The box an analysis works with: the AABB for ``legacy`` contacts (the original's
+    behaviour, bit for bit), the oriented box otherwise."""
+    if method == "legacy":
+        return aligned_box(obj.vertices)
+    return oriented_box(obj.vertices, up, obj.faces)
