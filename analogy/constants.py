@@ -50,6 +50,29 @@ class Tolerances:
                         face directions has less than 1 - this of the upright box's volume
                         (unitless): a book leaning 3 degrees gives 0.80, a lying 32-sided
                         cylinder 0.99 (not tilted).
+    cloud_min_points    an object's point cloud needs at least this many points (a hull needs 4;
+                        20 makes the noise estimate of analogy.clouds meaningful).
+    cloud_max_points    reconstruction uses at most this many of an object's points (an evenly
+                        spread subset): a hull depends on the extremes, and 20,000 keeps a
+                        million-point scene under 2 s.
+    cloud_directions    support directions of a reconstructed hull (a Fibonacci lattice on the
+                        sphere), for its edges and corners.
+    cloud_ring          ... and directions on each great circle about its box's axes: 48 (7.5
+                        degrees apart) put a 60 mm can's side within 0.07 mm of its tangent planes.
+    cloud_support_rank  a support is the k-th farthest point along its direction: 3 ignores two
+                        stray points per direction (a depth camera's flying pixels).
+    cloud_face_middle   the noise is measured on the points over this fraction of each box face's
+                        half edges (its middle, away from edges and corners).
+    cloud_face_points   ... on faces with at least this many such points.
+    cloud_tilt          box_tilt for the hull of a noisy cloud (unitless): noise can make a thin
+                        plate's hull look a few percent smaller tilted; a book leaning 5 degrees
+                        still saves 29 %.
+    cloud_band          a face's noise is measured (and its plane fitted) on the points within this
+                        many times its first estimate of the noise from where that puts the face:
+                        1.5 times a noise of about 3 sigma keeps a Gaussian face's points to 4.5
+                        sigma and leaves out the opposite side of a 20 mm board under 2 mm noise.
+    cloud_max_erosion   the noise taken off a hull is at most this fraction of its smallest half
+                        size, noise included (a cloud thinner than its noise keeps a solid).
     box_tilt_candidates face directions (largest groups of triangle normals) tried for a tilted box.
     box_normal_group    triangle normals equal to this (unitless, per component) are one face
                         direction when looking for a tilted box.
@@ -69,6 +92,16 @@ class Tolerances:
     box_round: float = 0.02
     box_tilt: float = 0.05
     box_tilt_candidates: int = 12
+    cloud_min_points: int = 20
+    cloud_max_points: int = 20000
+    cloud_directions: int = 96
+    cloud_ring: int = 48
+    cloud_support_rank: int = 3
+    cloud_face_middle: float = 0.6
+    cloud_face_points: int = 30
+    cloud_tilt: float = 0.15
+    cloud_band: float = 1.5
+    cloud_max_erosion: float = 0.8
     box_normal_group: float = 1e-6
 
 

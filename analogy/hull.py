@@ -120,7 +120,9 @@ def hull_3d(points, eps: float | None = None) -> tuple[np.ndarray, np.ndarray]:
         normals = np.vstack([normals, n_new])
         offsets = np.concatenate([offsets, o_new])
         alive = np.concatenate([alive, np.ones(len(new), dtype=bool)])
-        orphans = np.flatnonzero(np.isin(owner, visible))
+        gone = np.zeros(len(faces) + 1, dtype=bool)
+        gone[visible] = True  # owner -1 reads the last (False) entry
+        orphans = np.flatnonzero(gone[owner])
         owner[orphans], far[orphans] = -1, -np.inf
         _assign(orphans, np.arange(first, len(faces)), pts, normals, offsets, owner, far, eps)
     tri = np.array(faces, dtype=np.int64)[alive]
@@ -166,7 +168,11 @@ def _outward(face, pts, centre) -> tuple[int, int, int]:
 
 def _planes(faces: np.ndarray, pts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Unit outward normals (m, 3) and offsets (m,) of triangles ``faces`` (m, 3)."""
-    t = pts[faces]
-    n = np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0])
-    n = n / np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
-    return n, np.einsum("ij,ij->i", n, t[:, 0])
+    a, b, c = pts[faces[:, 0]], pts[faces[:, 1]], pts[faces[:, 2]]
+    u, v = b - a, c - a
+    n = np.empty_like(u)
+    n[:, 0] = u[:, 1] * v[:, 2] - u[:, 2] * v[:, 1]
+    n[:, 1] = u[:, 2] * v[:, 0] - u[:, 0] * v[:, 2]
+    n[:, 2] = u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]
+    n /= np.maximum(np.sqrt((n * n).sum(axis=1)), 1e-300)[:, None]
+    return n, (n * a).sum(axis=1)

@@ -102,11 +102,12 @@ def aligned_box(vertices) -> OrientedBox:
     return OrientedBox(local=Box.from_points(vertices), axes=np.eye(3))
 
 
-def oriented_box(vertices, up: str, faces=None) -> OrientedBox:
+def oriented_box(vertices, up: str, faces=None, tilt: float = TOL.box_tilt) -> OrientedBox:
     """The oriented box of an object's mesh (see the module docstring for the rule).
 
     vertices : (n, 3) scene frame and units; faces : (m, 3) its triangles (for
-    the tilt candidates; without them the object is taken as upright).
+    the tilt candidates; without them the object is taken as upright); tilt :
+    the volume a tilted box must save (``TOL.box_tilt``).
     """
     up_i = _UP_INDEX[check_up(up)]
     v = np.asarray(vertices, dtype=np.float64)
@@ -130,7 +131,7 @@ def oriented_box(vertices, up: str, faces=None) -> OrientedBox:
     if faces is not None and len(faces):
         for normal in _face_directions(v, faces):
             candidate = _box_along(v, normal)
-            if candidate[0] < upright[0] * (1.0 - TOL.box_tilt) and candidate[0] < best_volume:
+            if candidate[0] < upright[0] * (1.0 - tilt) and candidate[0] < best_volume:
                 best_volume, axes, tilted = candidate[0], candidate[1], True
     if not tilted and np.array_equal(axes, np.eye(3)):
         return aligned_box(v)

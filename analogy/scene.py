@@ -3,7 +3,9 @@
 :func:`load_scene` reads an OBJ (with its MTL colours) through the strict
 parser of :mod:`analogy.objfile`, which keeps every object's name exactly as
 its ``o`` / ``g`` line gives it, or any other format trimesh reads (STL, PLY,
-GLB/glTF, OFF), one object per geometry. Coordinates stay as the file gives
+GLB/glTF, OFF), one object per geometry. A folder of per-object PLY point
+clouds, or one PLY point cloud with a per-point ``label``, is a segmented
+point cloud: :mod:`analogy.clouds` turns each object into a mesh. Coordinates stay as the file gives
 them: scene units, scene frame.
 """
 
@@ -16,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .clouds import cloud_sha256, is_cloud, load_cloud_objects
 from .constants import TOL
 from .errors import SceneFileError, UnknownObjectError
 from .frames import check_unit, check_up
@@ -92,6 +95,11 @@ def load_scene(path, unit: str = "mm", up: str = "y") -> Scene:
     path = Path(path)
     check_unit(unit)
     check_up(up)
+    if is_cloud(path):  # a segmented point cloud: a folder of PLYs, or one labelled PLY
+        objects = load_cloud_objects(path, up)
+        for obj in objects:
+            check_object(obj, path)
+        return Scene(path=path, objects=tuple(objects), unit=unit, up=up, sha256=cloud_sha256(path))
     if not path.is_file():
         raise SceneFileError(path, "no such file")
     if path.suffix.lower() == ".obj":
