@@ -29,10 +29,14 @@ Each object becomes a closed convex mesh (:func:`cloud_mesh`):
    deviations. On each face of the object's oriented box (from the
    un-eroded hull, :mod:`analogy.oriented`), the median depth of the points
    over the face's middle (``TOL.cloud_face_middle`` of each edge) is where
-   the surface really is; the smallest gap between a face's support and
-   that median (a flat face gives the noise's share, a curved one more) is
-   taken off every support: the hull is eroded by it. Noise-free samples
-   give a gap of 0.
+   the surface really is, and the gap between the face's support and that
+   median is how far noise pushed it out. A face whose depths spread more
+   than ``TOL.cloud_curved`` times the flattest face's (both measured on at
+   least ``TOL.cloud_spread_points`` points) is curved (a can's
+   side: its median lies inside its surface) and takes the smallest flat
+   gap instead. Every support is eroded by the gaps of the faces it leans
+   on (weights: squared cosines to the face normals). Noise-free samples
+   give gaps of 0.
 3. The mesh is the intersection of those half-spaces (by duality: the hull
    of the planes' dual points, :func:`analogy.hull.hull_3d`).
 
@@ -297,21 +301,30 @@ def _supports(points: np.ndarray, directions: np.ndarray, rank: int) -> np.ndarr
 
 def _top(points: np.ndarray, directions: np.ndarray, rank: int) -> tuple[np.ndarray, np.ndarray]:
     """(k,) the ``rank``-th largest projection on each direction and (k, rank) the indices of the
-    ``rank`` largest."""
+    ``rank`` largest. The candidates are found in float32 about the points' mean (a cloud's own
+    precision), the values then computed in float64."""
     rank = min(rank, len(points))
-    values, indices = np.empty(len(directions)), np.empty((len(directions), rank), dtype=np.int64)
-    flat = np.ascontiguousarray(points.T)
-    for start in range(0, len(directions), 32):
-        neg = -(directions[start:start + 32] @ flat)  # (<=32, n), rows contiguous
-        top = np.argpartition(neg, rank - 1, axis=1)[:, :rank]
-        vals = np.take_along_axis(neg, top, axis=1)
-        values[start:start + 32] = -vals.max(axis=1)
-        indices[start:start + 32] = top
-    return values, indices
+    origin = points.mean(axis=0)
+    flat = np.ascontiguousarray((points - origin).T, dtype=np.float32)
+    dirs = directions.astype(np.float32)
+    indices = np.empty((len(directions), rank), dtype=np.int64)
+    for start in range(0, len(directions), 64):
+        neg = -(dirs[start:start + 64] @ flat)  # (<=64, n), rows contiguous
+        indices[start:start + 64] = np.argpartition(neg, rank - 1, axis=1)[:, :rank]
+    exact = np.einsum("kri,ki->kr", points[indices], directions)
+    order = np.argsort(-exact, axis=1, kind="stable")
+    indices = np.take_along_axis(indices, order, axis=1)
+    return np.take_along_axis(exact, order, axis=1)[:, rank - 1], indices
 
 
 def _polytope(directions: np.ndarray, supports: np.ndarray, inside: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The mesh of {x : directions @ x <= supports}, ``inside`` (3,) a point strictly inside."""
+    """The mesh of {x : directions @ x <= supports}, ``inside`` (3,) a point strictly inside.
+
+    By duality: the planes' dual points ``d / (s - d . inside)``; each facet of their hull is a
+    corner of the polytope, each hull vertex one of its faces, whose corners (the facets around
+    that vertex) are put in order about its normal and fanned into triangles. Corners closer than
+    1e-9 of the polytope's size are one.
+    """
     margin = supports - directions @ inside
     if np.any(margin <= 0):
         raise BadValueError("the cloud is too thin to hold a solid after removing its noise")
@@ -321,8 +334,36 @@ def _polytope(directions: np.ndarray, supports: np.ndarray, inside: np.ndarray) 
     normal = np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0])
     normal /= np.linalg.norm(normal, axis=1, keepdims=True)
     offset = np.einsum("ij,ij->i", normal, t[:, 0])
-    corners = inside + normal / offset[:, None]
-    return hull_3d(corners)
+    corners = normal / offset[:, None]  # about ``inside``
+    size = float(np.ptp(corners, axis=0).max())
+    keys = np.round(corners / (1e-9 * size)).astype(np.int64)
+    _, weld, = np.unique(keys, axis=0, return_inverse=True)
+    weld = weld.reshape(-1)
+    # faces: every dual vertex with its facets, in angular order about the vertex's direction
+    plane = df.reshape(-1)
+    facet = np.repeat(np.arange(len(df)), 3)
+    n = dv[plane] / np.linalg.norm(dv[plane], axis=1, keepdims=True)
+    helper = np.where(np.abs(n[:, :1]) < 0.9, np.array([[1.0, 0.0, 0.0]]), np.array([[0.0, 1.0, 0.0]]))
+    u = np.cross(n, helper)
+    u /= np.linalg.norm(u, axis=1, keepdims=True)
+    v = np.cross(n, u)
+    centre = np.zeros((len(dv), 3))
+    np.add.at(centre, plane, corners[facet])
+    centre /= np.bincount(plane, minlength=len(dv))[:, None]
+    offs = corners[facet] - centre[plane]
+    angle = np.arctan2(np.einsum("ij,ij->i", offs, v), np.einsum("ij,ij->i", offs, u))
+    order = np.lexsort((angle, plane))
+    plane, ring = plane[order], weld[facet[order]]
+    starts = np.flatnonzero(np.r_[True, plane[1:] != plane[:-1]])
+    counts = np.diff(np.r_[starts, len(plane)])
+    first = np.repeat(ring[starts], counts - 2)
+    pos = np.concatenate([np.arange(s + 1, s + c - 1) for s, c in zip(starts, counts)]) if len(starts) else np.zeros(0, int)
+    tris = np.c_[first, ring[pos], ring[pos + 1]]
+    tris = tris[(tris[:, 0] != tris[:, 1]) & (tris[:, 1] != tris[:, 2]) & (tris[:, 0] != tris[:, 2])]
+    vertices = np.zeros((weld.max() + 1, 3))
+    vertices[weld] = corners
+    used, inverse = np.unique(tris, return_inverse=True)
+    return vertices[used] + inside, inverse.reshape(-1, 3).astype(np.int64)
 
 
 def cloud_mesh(points, up: str = "y") -> tuple[np.ndarray, np.ndarray]:
@@ -348,7 +389,10 @@ def cloud_mesh(points, up: str = "y") -> tuple[np.ndarray, np.ndarray]:
     rings = _rings(box.axes, TOL.cloud_ring)
     all_dirs = np.concatenate([directions, rings, normals])
     supports = np.concatenate([fib_supports, _supports(pts, np.concatenate([rings, normals]), rank)])
-    gaps = _noise_gaps(pts, box, supports[-6:], prior)
+    gaps, spread = _noise_gaps(pts, box, supports[-6:], prior, spread=True)
+    curved = np.isfinite(spread) & (spread > TOL.cloud_curved * spread.min())  # a can's side
+    if curved.any() and not curved.all():
+        gaps[curved] = gaps[~curved].min()
     weights = np.maximum(all_dirs @ normals.T, 0.0) ** 2  # (k, 6), rows sum to 1
     erosion = np.minimum(weights @ gaps, TOL.cloud_max_erosion * float(box.half_size.min()))
     return _polytope(all_dirs, supports - erosion, box.center)
@@ -419,7 +463,7 @@ def _support_indices(points, directions, rank) -> np.ndarray:
     return np.unique(_top(points, directions, rank)[1])
 
 
-def _noise_gaps(points, box: OrientedBox, supports, prior=None) -> np.ndarray:
+def _noise_gaps(points, box: OrientedBox, supports, prior=None, spread: bool = False):
     """(6,) per face of the box (+x, +y, +z, -x, -y, -z local), its support minus the median depth of
     the points over its middle (scene units, >= 0): how far noise pushed that face out.
 
@@ -427,7 +471,9 @@ def _noise_gaps(points, box: OrientedBox, supports, prior=None) -> np.ndarray:
     With ``prior`` (gaps from a first pass) the box is first shrunk by them, so the middle of a
     face leaves its neighbours' noisy points out, and only points within ``TOL.cloud_band``
     prior gaps of the face count. Faces with fewer than ``TOL.cloud_face_points`` such points
-    get the smallest gap.
+    get the smallest gap. With ``spread`` also returns (6,) the spread of each face's depths
+    (1.4826 median absolute deviations, the standard deviation of a flat face's noise; a
+    curved face's is wider).
     """
     local = box.to_local(points)
     lo, hi = box.local.lower, box.local.upper
@@ -436,6 +482,7 @@ def _noise_gaps(points, box: OrientedBox, supports, prior=None) -> np.ndarray:
     centre, half = (lo + hi) / 2.0, np.maximum((hi - lo) / 2.0, 0.0)
     rel = local - centre
     gaps = np.full(6, np.nan)
+    spreads = np.full(6, np.inf)  # not measured: too few points
     for k in range(6):
         axis, sign = k % 3, (1.0 if k < 3 else -1.0)
         others = [a for a in range(3) if a != axis]
@@ -447,7 +494,11 @@ def _noise_gaps(points, box: OrientedBox, supports, prior=None) -> np.ndarray:
             band = max(TOL.cloud_band * prior[k], 1e-3 * half[axis])
             sel &= np.abs(depth - (supports[k] - prior[k])) <= band
         if sel.sum() >= TOL.cloud_face_points:
-            gaps[k] = supports[k] - np.median(depth[sel])
+            median = np.median(depth[sel])
+            gaps[k] = supports[k] - median
+            if sel.sum() >= TOL.cloud_spread_points:
+                spreads[k] = 1.4826 * np.median(np.abs(depth[sel] - median))
     if np.all(np.isnan(gaps)):
-        return np.zeros(6)
-    return np.maximum(np.where(np.isnan(gaps), np.nanmin(gaps), gaps), 0.0)
+        gaps = np.zeros(6)
+    gaps = np.maximum(np.where(np.isnan(gaps), np.nanmin(gaps), gaps), 0.0)
+    return (gaps, spreads) if spread else gaps

@@ -71,6 +71,11 @@ class Tolerances:
                         many times its first estimate of the noise from where that puts the face:
                         1.5 times a noise of about 3 sigma keeps a Gaussian face's points to 4.5
                         sigma and leaves out the opposite side of a 20 mm board under 2 mm noise.
+    cloud_curved        a box face is curved when its points' depths spread more than this times
+                        the flattest face's (unitless): a 60 mm can's side under 1 mm noise
+                        spreads about 2.3 times its caps, a box's faces within 1.2 of each other.
+    cloud_spread_points ... spreads are compared only between faces with this many points (fewer give
+                        a median absolute deviation too rough to tell a curve from noise).
     cloud_max_erosion   the noise taken off a hull is at most this fraction of its smallest half
                         size, noise included (a cloud thinner than its noise keeps a solid).
     box_tilt_candidates face directions (largest groups of triangle normals) tried for a tilted box.
@@ -93,7 +98,7 @@ class Tolerances:
     box_tilt: float = 0.05
     box_tilt_candidates: int = 12
     cloud_min_points: int = 20
-    cloud_max_points: int = 20000
+    cloud_max_points: int = 10000
     cloud_directions: int = 96
     cloud_ring: int = 48
     cloud_support_rank: int = 3
@@ -101,6 +106,8 @@ class Tolerances:
     cloud_face_points: int = 30
     cloud_tilt: float = 0.15
     cloud_band: float = 1.5
+    cloud_curved: float = 1.8
+    cloud_spread_points: int = 80
     cloud_max_erosion: float = 0.8
     box_normal_group: float = 1e-6
 
