@@ -2,7 +2,9 @@
 
 A face of the target is the face of its box *as written in the scene file*,
 carried by the target's current pose (so a tilted book's left face tilts with
-it). It counts as exposed when at least ``CheckParams.fraction`` of an
+it); a target turned or tilted in the file has its oriented box
+(:mod:`analogy.oriented`), whose face of a name is the one whose outward
+normal is closest to that direction of the scene frame. It counts as exposed when at least ``CheckParams.fraction`` of an
 ``grid x grid`` sample of its area is clear of every other object for
 ``clearance_mm`` along its outward normal: one ray per sample, cast with
 pybullet's rayTestBatch against the scene's objects only (the target and the
@@ -18,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from analogy.frames import FACE_INDEX, scene_normals
+from analogy.oriented import object_box
 
 from . import geometry
 from ._bullet import p
@@ -74,11 +77,18 @@ def face_rays(world: World, face: str, grid: int, clearance_m: float) -> tuple[n
     normal = scene_normals(world.scene.up)[FACE_INDEX[face]]
     axis = int(np.flatnonzero(normal)[0])
     sign = int(normal[axis])
-    points = geometry.face_grid(body.lower, body.upper, axis, sign, grid)  # scene units, file pose
+    box = object_box(world.scene.object(body.name), world.scene.up)
+    if box.aligned:
+        points = geometry.face_grid(body.lower, body.upper, axis, sign, grid)  # scene units, file pose
+        half = body.half_size
+    else:  # the face of the oriented box, its grid turned into the file's frame
+        points = box.to_scene(geometry.face_grid(box.local.lower, box.local.upper, axis, sign, grid))
+        normal = box.axes @ normal.astype(np.float64)
+        half = box.half_size
     rotation, t = world.pose(body)
     points_m = (points @ rotation.T + t) * world.scale
     normal_now = rotation @ normal.astype(np.float64)
-    thickness_m = 2.0 * body.half_size[axis] * world.scale
+    thickness_m = 2.0 * half[axis] * world.scale
     inside = min(RAY_START_INSIDE_M, 0.25 * thickness_m)
     return points_m - inside * normal_now, points_m + clearance_m * normal_now
 

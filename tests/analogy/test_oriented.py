@@ -175,3 +175,21 @@ def test_a_scene_turned_by_any_angle_gives_the_same_suggestions_turned(name, deg
         for k in (3, 4):
             assert np.linalg.norm(rotation @ x[k] - y[k]) <= 1e-6 * scale, (x[:3], k)
         assert np.linalg.norm(rotation @ x[5] - y[5]) <= 1e-6 * np.linalg.norm(x[5])
+
+
+def test_teach_face_answers_land_on_the_turned_box():
+    from analogy.answers import parse_point
+    from analogy.teach import check_point_near
+
+    book = load_scene(SCENES / "books-shelf.obj").object("Object.3")
+    rotation = _turn_y(30.0)
+    box = oriented_box(book.vertices @ rotation.T, "y", book.faces)
+    centre = rotation @ book.box.center
+    assert parse_point("right", box, "y") == pytest.approx(centre + rotation @ [20.0, 0.0, 0.0])
+    assert parse_point("front-top", box, "y") == pytest.approx(centre + rotation @ [0.0, 90.0, 75.0])
+    assert parse_point("1, 2, 3", box, "y") == pytest.approx([1.0, 2.0, 3.0])  # coordinates stay the scene's
+    turned = _turned_scene(load_scene(SCENES / "books-shelf.obj"), rotation)
+    corner = centre + rotation @ [20.0, 90.0, 75.0]
+    assert check_point_near(corner, turned, "Object.3", box) is corner
+    with pytest.raises(Exception, match="from Object.3's surface"):
+        check_point_near(centre + rotation @ [40.0, 0.0, 0.0], turned, "Object.3", box)
