@@ -78,6 +78,9 @@ class Tolerances:
                         a median absolute deviation too rough to tell a curve from noise).
     cloud_max_erosion   the noise taken off a hull is at most this fraction of its smallest half
                         size, noise included (a cloud thinner than its noise keeps a solid).
+    box_support_mm      a round object (a can) stands on an object whose top is within this of its
+                        bottom (mm), and takes that object's turn about up: built and generated
+                        scenes touch exactly, exported ones to 1e-4 mm.
     box_tilt_candidates face directions (largest groups of triangle normals) tried for a tilted box.
     box_normal_group    triangle normals equal to this (unitless, per component) are one face
                         direction when looking for a tilted box.
@@ -97,6 +100,7 @@ class Tolerances:
     box_round: float = 0.02
     box_tilt: float = 0.05
     box_tilt_candidates: int = 12
+    box_support_mm: float = 1.0
     cloud_min_points: int = 20
     cloud_max_points: int = 10000
     cloud_directions: int = 96

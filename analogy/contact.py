@@ -57,7 +57,7 @@ import numpy as np
 from .constants import TOL
 from .errors import BadValueError
 from .frames import CANONICAL_NORMALS, FACES, UNITS, check_unit, to_canonical
-from .oriented import object_box
+from .oriented import scene_box
 
 if TYPE_CHECKING:
     from .scene import Scene
@@ -124,7 +124,7 @@ def analyse_contacts(scene: "Scene", method: str = "exact", tolerance: float | N
     if method not in METHODS:
         raise BadValueError(f"unknown contact method {method!r}; methods are {', '.join(METHODS)}")
     tol = default_tolerance(scene.unit) if tolerance is None else check_tolerance(tolerance)
-    boxes = tuple(object_box(o, scene.up, method) for o in scene.objects)
+    boxes = tuple(scene_box(scene, o.name, method) for o in scene.objects)
     meshes = [(to_canonical(o.vertices, scene.up), o.faces) for o in scene.objects]
     if method == "legacy":
         levels, fractions = legacy_contacts(meshes, tol)

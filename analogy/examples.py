@@ -15,7 +15,7 @@ import numpy as np
 
 from .boxes import Box
 from .frames import FACES, half_sizes_to_canonical
-from .oriented import object_box
+from .oriented import scene_box
 
 #: The manipulation operations, in the order they are taught and reported.
 OPERATIONS: tuple[str, ...] = ("push", "pull", "spatula")
@@ -94,7 +94,7 @@ def example_of(scene, target: str, levels, fractions, contact_method: str, opera
     """An Example of object ``target`` of a loaded ``scene`` (its box, file, hash, unit, up).
 
     ``operations`` are in the scene frame. When the target's box (see
-    :func:`analogy.oriented.object_box`, oriented unless ``contact_method`` is
+    :func:`analogy.oriented.scene_box`, oriented unless ``contact_method`` is
     legacy) is turned and ``in_box_frame`` is true, the example is stored in
     its box's frame: the target as if turned back to the scene's axes about
     its box centre (points ``c + R.T (p - c)``, vectors ``R.T v``), which is
@@ -104,7 +104,7 @@ def example_of(scene, target: str, levels, fractions, contact_method: str, opera
     """
     obj = scene.object(target)
     box = obj.box
-    oriented = object_box(obj, scene.up, contact_method)
+    oriented = scene_box(scene, target, contact_method)
     if in_box_frame and not oriented.aligned:
         centre, axes = oriented.center, oriented.axes
         box = Box(centre, oriented.half_size)

@@ -17,9 +17,9 @@ How the box is chosen (:func:`oriented_box`):
    ``TOL.box_aligned_rad`` from them, or when the footprint is *round*: the
    rectangle turned 45 degrees from the minimal one, and the axis-aligned
    one, are both within ``TOL.box_round`` of its area (a 32-sided cylinder:
-   1 %), so it has no direction of its own. The shipped scenes, all
-   axis-aligned, get exactly their AABBs, so every number they give is
-   unchanged; a can's box always keeps the scene's axes.
+   1 %), so it has no direction of its own (:func:`scene_box` then gives
+   it the turn of what it stands on). The shipped scenes, all axis-aligned,
+   get exactly their AABBs, so every number they give is unchanged.
 2. *Tilted*: for each of the directions of the object's largest faces (the
    mesh's own triangles' normals, grouped, by area), the minimal box with
    one face along that direction. An object is **tilted** when the best of
@@ -46,7 +46,7 @@ import numpy as np
 
 from .boxes import Box
 from .constants import TOL
-from .frames import check_up
+from .frames import check_up, unit_scale
 from .hull import min_area_rectangle, rectangle_area
 from .rotations import ROTATIONS
 
@@ -63,11 +63,13 @@ class OrientedBox:
     local : Box in the local frame (``axes.T @`` scene coordinates), scene units
     axes  : (3, 3) float64 rotation, columns = the box's local x, y, z axes in the scene frame
     tilted: True when the box is not upright (its local up is not the scene's up)
+    round : True when the footprint is round (no direction of its own, see :func:`scene_box`)
     """
 
     local: Box
     axes: np.ndarray
     tilted: bool = False
+    round: bool = False
 
     @property
     def center(self) -> np.ndarray:
@@ -134,7 +136,8 @@ def oriented_box(vertices, up: str, faces=None, tilt: float = TOL.box_tilt) -> O
             if candidate[0] < upright[0] * (1.0 - tilt) and candidate[0] < best_volume:
                 best_volume, axes, tilted = candidate[0], candidate[1], True
     if not tilted and np.array_equal(axes, np.eye(3)):
-        return aligned_box(v)
+        box = aligned_box(v)
+        return OrientedBox(box.local, box.axes, round=round_) if round_ else box
     axes = _closest_to_scene(axes)
     local = Box.from_points(v @ axes)
     return OrientedBox(local=local, axes=axes, tilted=tilted)
@@ -197,6 +200,48 @@ def _closest_to_scene(axes: np.ndarray) -> np.ndarray:
     traces = np.trace(options, axis1=1, axis2=2)
     best = int(np.flatnonzero(traces >= traces.max() - 1e-12)[0])
     return options[best]
+
+
+def scene_box(scene, name: str, method: str = "exact") -> OrientedBox:
+    """The box of object ``name`` of ``scene`` as every analysis uses it: :func:`object_box`, except
+    that a round footprint (a can) takes the turn about up of what it stands on.
+
+    A can in a row of cans on a shelf turned 30 degrees has no direction of its own; its faces
+    are named as the shelf's. What it stands on is the object whose top (along up) is within
+    ``TOL.box_support_mm`` of its bottom with the largest footprint overlap; a round one passes on what *it* stands on (a stack of cans), and
+    an upright, turned one gives its axes. Otherwise the box keeps the scene's axes.
+    """
+    obj = scene.object(name)
+    box = object_box(obj, scene.up, method)
+    if method == "legacy" or not box.round:
+        return box
+    up_i = _UP_INDEX[scene.up]
+    plane = [a for a in range(3) if a != up_i]
+    lows = {o.name: o.vertices.min(axis=0) for o in scene.objects}
+    highs = {o.name: o.vertices.max(axis=0) for o in scene.objects}
+    current, seen = name, {name}
+    while True:
+        lo, hi = lows[current], highs[current]
+        reach = TOL.box_support_mm * unit_scale("mm", scene.unit)
+        best, overlap = None, 0.0
+        for other in scene.objects:
+            if other.name in seen or abs(highs[other.name][up_i] - lo[up_i]) > reach:
+                continue
+            span = np.minimum(hi[plane], highs[other.name][plane]) - np.maximum(lo[plane], lows[other.name][plane])
+            area = float(np.prod(np.maximum(span, 0.0)))
+            if area > overlap:
+                best, overlap = other, area
+        if best is None:
+            return box
+        support = object_box(best, scene.up, method)
+        if not support.round:
+            break
+        current = best.name
+        seen.add(current)
+    if support.aligned or support.tilted:
+        return box
+    axes = support.axes
+    return OrientedBox(local=Box.from_points(obj.vertices @ axes), axes=axes, round=True)
 
 
 def object_box(obj, up: str, method: str = "exact") -> OrientedBox:

@@ -24,7 +24,7 @@ from .constants import DEFAULTS, TOL
 from .contact import analyse_contacts
 from .examples import OPERATIONS, Example, ExampleList
 from .frames import FACES, half_sizes_to_canonical
-from .oriented import OrientedBox, object_box
+from .oriented import OrientedBox, scene_box
 from .rotations import NAMES
 from .scene import Scene
 from .scoring import LEGACY, Weights, rank, score_matrix
@@ -98,7 +98,7 @@ def solve(
     source = examples if hasattr(examples, "arrays") else ExampleList(examples)
     obj = scene.object(target)
     levels, fractions = target_contacts(scene, target, contact_method, tolerance)
-    oriented = object_box(obj, scene.up, contact_method)
+    oriented = scene_box(scene, target, contact_method)
     box = obj.box if oriented.aligned else oriented.scene_box()
     turned = None if oriented.aligned else oriented
     candidates: list[Candidate] = []

@@ -21,7 +21,7 @@ from .errors import AnalogyError, BadValueError
 from .examples import OPERATIONS, Example, Operation, example_of
 from .formatting import vector_text
 from .frames import FACES, unit_scale
-from .oriented import OrientedBox, aligned_box, object_box
+from .oriented import OrientedBox, aligned_box, scene_box
 from .scene import Scene
 
 LEVEL_WORDS = {0: "free", 1: "partial", 2: "full"}
@@ -103,7 +103,7 @@ def teach_dialogue(
     else:
         target = scene.object(target).name
     index = scene.index(target)
-    box = object_box(scene.objects[index], scene.up, contacts.method)
+    box = scene_box(scene, target, contacts.method)
     say(f"Target {target}: blocked {blocked_summary(contacts.levels[index])}")
     operations = {}
     for op in OPERATIONS:

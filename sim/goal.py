@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from analogy.frames import FACE_INDEX, scene_normals
-from analogy.oriented import object_box
+from analogy.oriented import scene_box
 
 from . import geometry
 from ._bullet import p
@@ -77,7 +77,7 @@ def face_rays(world: World, face: str, grid: int, clearance_m: float) -> tuple[n
     normal = scene_normals(world.scene.up)[FACE_INDEX[face]]
     axis = int(np.flatnonzero(normal)[0])
     sign = int(normal[axis])
-    box = object_box(world.scene.object(body.name), world.scene.up)
+    box = scene_box(world.scene, body.name)
     if box.aligned:
         points = geometry.face_grid(body.lower, body.upper, axis, sign, grid)  # scene units, file pose
         half = body.half_size

@@ -141,9 +141,9 @@ def test_an_example_taught_on_a_turned_target_is_stored_in_its_box_frame():
     assert on_scene.operations["pull"].point == pytest.approx(rotation @ straight.operations["pull"].point)
 
 
-#: Box-shaped scenes (a cylinder's footprint has no direction of its own: a can's box keeps the
-#: scene's axes, so the cans scenes are not turn-invariant by construction).
-TURN_SCENES = ["books-shelf-2", "boxes-shelf", "box-corner-2", "pizza-boxes-freezer", "bread-2"]
+#: Shipped scenes of every kind (a can, whose footprint has no direction of its own, takes the
+#: turn of the board it stands on, so the cans scenes turn too).
+TURN_SCENES = ["books-shelf-2", "boxes-shelf", "box-corner-2", "pizza-boxes-freezer", "bread-2", "cans-shelf", "cans-shelf-2"]
 
 
 def _suggestion_points(solution):
@@ -193,3 +193,15 @@ def test_teach_face_answers_land_on_the_turned_box():
     assert check_point_near(corner, turned, "Object.3", box) is corner
     with pytest.raises(Exception, match="from Object.3's surface"):
         check_point_near(centre + rotation @ [40.0, 0.0, 0.0], turned, "Object.3", box)
+
+
+def test_a_can_takes_the_turn_of_the_shelf_it_stands_on():
+    scene = load_scene(SCENES / "cans-shelf-2.obj")
+    from analogy.oriented import scene_box
+
+    for degrees in (0.0, 25.0):
+        turned = _turned_scene(scene, _turn_y(degrees))
+        box = scene_box(turned, "Object.9")  # the top-middle can, on a can, on the board
+        assert box.round
+        assert box.axes == pytest.approx(_turn_y(degrees), abs=1e-9)
+        assert box.aligned == (degrees == 0.0)
