@@ -21,7 +21,10 @@ from .errors import BadValueError
 
 def hull_2d(points) -> np.ndarray:
     """(h, 2) the convex hull of ``points`` (n, 2), counter-clockwise, no repeated or collinear points."""
-    pts = np.unique(np.asarray(points, dtype=np.float64).reshape(-1, 2), axis=0)  # sorted by x, then y
+    pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    if len(pts) > 4 * _FILTER_DIRECTIONS:
+        pts = _outside_support_polygon(pts)
+    pts = np.unique(pts, axis=0)  # sorted by x, then y
     if len(pts) < 3:
         return pts
 
@@ -35,6 +38,28 @@ def hull_2d(points) -> np.ndarray:
 
     lower, upper = chain(pts), chain(pts[::-1])
     return np.array(lower[:-1] + upper[:-1])
+
+
+#: Directions of the support polygon that filters points out before the chain (Akl-Toussaint).
+_FILTER_DIRECTIONS = 32
+
+
+def _outside_support_polygon(pts: np.ndarray) -> np.ndarray:
+    """The corners of the polygon of the extreme points of ``pts`` (n, 2) along
+    :data:`_FILTER_DIRECTIONS` directions and the points strictly outside it: a point inside that
+    polygon or on its edges cannot be a corner of the hull, and what is left is small."""
+    t = 2.0 * np.pi * np.arange(_FILTER_DIRECTIONS) / _FILTER_DIRECTIONS
+    extreme = np.unique(np.argmax(pts @ np.c_[np.cos(t), np.sin(t)].T, axis=0))
+    ring = pts[extreme]
+    centre = ring.mean(axis=0)
+    ring = ring[np.argsort(np.arctan2(ring[:, 1] - centre[1], ring[:, 0] - centre[0]))]
+    if len(ring) < 3:
+        return pts
+    a, b = ring, np.roll(ring, -1, axis=0)
+    inside = np.ones(len(pts), dtype=bool)
+    for (ax, ay), (bx, by) in zip(a, b):
+        inside &= (bx - ax) * (pts[:, 1] - ay) - (by - ay) * (pts[:, 0] - ax) >= 0.0
+    return np.concatenate([ring, pts[~inside]])
 
 
 def _cross2(o, a, b) -> float:

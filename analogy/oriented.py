@@ -21,8 +21,9 @@ How the box is chosen (:func:`oriented_box`):
    it the turn of what it stands on). The shipped scenes, all axis-aligned,
    get exactly their AABBs, so every number they give is unchanged.
 2. *Tilted*: for each of the directions of the object's largest faces (the
-   mesh's own triangles' normals, grouped, by area), the minimal box with
-   one face along that direction. An object is **tilted** when the best of
+   mesh's own triangles' normals, grouped, by area) that is neither level
+   nor upright, the minimal box with one face along that direction (a round
+   footprint, a can or a ball, is never tilted: no box is smaller). An object is **tilted** when the best of
    those boxes has less than ``1 - TOL.box_tilt`` of the upright box's
    volume (a book leaning 15 degrees: 0.72 of it; a cylinder standing
    upright or lying on a face: no smaller box, so upright). Otherwise it is
@@ -130,8 +131,10 @@ def oriented_box(vertices, up: str, faces=None, tilt: float = TOL.box_tilt) -> O
         upright = (area * height, _turn_about(up_i, plane, angle))
     best_volume, axes = upright
     tilted = False
-    if faces is not None and len(faces):
+    if faces is not None and len(faces) and not round_:  # a round footprint: tilting gives no smaller box
         for normal in _face_directions(v, faces):
+            if abs(normal[up_i]) > 1.0 - TOL.box_normal_group or abs(normal[up_i]) < TOL.box_normal_group:
+                continue  # a level or upright face: its box is an upright one
             candidate = _box_along(v, normal)
             if candidate[0] < upright[0] * (1.0 - tilt) and candidate[0] < best_volume:
                 best_volume, axes, tilted = candidate[0], candidate[1], True
