@@ -47,6 +47,7 @@ import numpy as np
 
 from .boxes import Box
 from .constants import TOL
+from .errors import BadValueError
 from .frames import check_up, unit_scale
 from .hull import min_area_rectangle, rectangle_area
 from .rotations import ROTATIONS
@@ -120,7 +121,7 @@ def oriented_box(vertices, up: str, faces=None, tilt: float = TOL.box_tilt) -> O
     aabb_area = float(np.prod(2.0 * aabb.half_size[plane]))
     try:
         area, angle, _, _ = min_area_rectangle(foot)
-    except Exception:  # a footprint on one line: nothing to turn
+    except BadValueError:  # a footprint on one line: nothing to turn
         return aligned_box(v)
     height = float(2.0 * aabb.half_size[up_i])
     folded = (angle + np.pi / 4.0) % (np.pi / 2.0) - np.pi / 4.0

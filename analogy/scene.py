@@ -68,7 +68,10 @@ class Scene:
 
 
 def file_sha256(path) -> str:
-    """Hex SHA-256 of a file's bytes (scene identity in the knowledge base)."""
+    """Hex SHA-256 of a file's bytes (scene identity in the knowledge base); of a folder of
+    point clouds, its PLYs' names and bytes (:func:`analogy.clouds.cloud_sha256`)."""
+    if Path(path).is_dir():
+        return cloud_sha256(path)
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 

@@ -12,7 +12,7 @@ import run
 from analogy.clouds import cloud_mesh, is_cloud, read_ply
 from analogy.errors import SceneFileError
 from analogy.scan import labelled_ply_bytes, point_ply_bytes, scan
-from analogy.scene import load_scene
+from analogy.scene import file_sha256, load_scene
 from analogy.task import load_task
 from tests.conftest import ROOT
 
@@ -85,7 +85,7 @@ def test_ascii_ply_and_a_folder_of_clouds(tmp_path):
     scene = load_scene(folder)
     assert scene.names == ["Board", "Book1"]
     assert scene.object("Book1").box.size == pytest.approx([40, 180, 150], abs=0.1)
-    assert scene.sha256 == load_scene(folder).sha256
+    assert scene.sha256 == load_scene(folder).sha256 == file_sha256(folder)  # eval matches copies by it
 
 
 def test_a_concave_object_from_its_parts(tmp_path):
