@@ -73,6 +73,55 @@ class Tolerances:
                         1 mm), which keeps a shelf scene to some 10^5 points, yet a 12 mm bread
                         slice still gets points across its narrowest face.
     gen_cloud_min_points ... and at least this many points per object, however small.
+
+    Oriented boxes and point clouds (:mod:`analogy.oriented`, :mod:`analogy.clouds`):
+
+    box_aligned_rad     an upright object's box keeps the scene's axes (it is its AABB, bit for bit)
+                        when its minimal footprint rectangle is turned less than this from them
+                        (radians): 1e-7 is float noise of exported coordinates, far below any
+                        turn a camera or a person makes (a 300 mm box turned by it moves 0.03 um).
+    box_round           a footprint is round (no direction of its own: the box keeps the scene's
+                        axes) when the rectangles at 45 degrees from the minimal one and along the
+                        scene's axes are within this fraction of its area (unitless): a 32-sided
+                        cylinder gives 1 %, a square box 100 %.
+    box_tilt            an object is tilted (its box is not upright) when a box along one of its
+                        face directions has less than 1 - this of the upright box's volume
+                        (unitless): a book leaning 3 degrees gives 0.80, a lying 32-sided
+                        cylinder 0.99 (not tilted).
+    cloud_min_points    an object's point cloud needs at least this many points (a hull needs 4;
+                        20 makes the noise estimate of analogy.clouds meaningful).
+    cloud_max_points    reconstruction uses at most this many of an object's points (an evenly
+                        spread subset): a hull depends on the extremes, and 20,000 keeps a
+                        million-point scene under 2 s.
+    cloud_directions    support directions of a reconstructed hull (a Fibonacci lattice on the
+                        sphere), for its edges and corners.
+    cloud_ring          ... and directions on each great circle about its box's axes: 48 (7.5
+                        degrees apart) put a 60 mm can's side within 0.07 mm of its tangent planes.
+    cloud_support_rank  a support is the k-th farthest point along its direction: 3 ignores two
+                        stray points per direction (a depth camera's flying pixels).
+    cloud_face_middle   the noise is measured on the points over this fraction of each box face's
+                        half edges (its middle, away from edges and corners).
+    cloud_face_points   ... on faces with at least this many such points.
+    cloud_tilt          box_tilt for the hull of a noisy cloud (unitless): noise can make a thin
+                        plate's hull look a few percent smaller tilted; a book leaning 5 degrees
+                        still saves 29 %.
+    cloud_band          a face's noise is measured (and its plane fitted) on the points within this
+                        many times its first estimate of the noise from where that puts the face:
+                        1.5 times a noise of about 3 sigma keeps a Gaussian face's points to 4.5
+                        sigma and leaves out the opposite side of a 20 mm board under 2 mm noise.
+    cloud_curved        a box face is curved when its points' depths spread more than this times
+                        the flattest face's (unitless): a 60 mm can's side under 1 mm noise
+                        spreads about 2.3 times its caps, a box's faces within 1.2 of each other.
+    cloud_spread_points ... spreads are compared only between faces with this many points (fewer give
+                        a median absolute deviation too rough to tell a curve from noise).
+    cloud_max_erosion   the noise taken off a hull is at most this fraction of its smallest half
+                        size, noise included (a cloud thinner than its noise keeps a solid).
+    box_support_mm      a round object (a can) stands on an object whose top is within this of its
+                        bottom (mm), and takes that object's turn about up: built and generated
+                        scenes touch exactly, exported ones to 1e-4 mm.
+    box_tilt_candidates face directions (largest groups of triangle normals) tried for a tilted box.
+    box_normal_group    triangle normals equal to this (unitless, per component) are one face
+                        direction when looking for a tilted box.
     """
 
     contact_mm: float = 3.0
@@ -96,6 +145,24 @@ class Tolerances:
     gen_cloud_min_points: int = 200
     max_coordinate: float = 1e9
     min_vector: float = 1e-6
+    box_aligned_rad: float = 1e-7
+    box_round: float = 0.02
+    box_tilt: float = 0.05
+    box_tilt_candidates: int = 12
+    box_support_mm: float = 1.0
+    cloud_min_points: int = 20
+    cloud_max_points: int = 10000
+    cloud_directions: int = 96
+    cloud_ring: int = 48
+    cloud_support_rank: int = 3
+    cloud_face_middle: float = 0.6
+    cloud_face_points: int = 30
+    cloud_tilt: float = 0.15
+    cloud_band: float = 1.5
+    cloud_curved: float = 1.8
+    cloud_spread_points: int = 80
+    cloud_max_erosion: float = 0.8
+    box_normal_group: float = 1e-6
 
 
 @dataclass(frozen=True)

@@ -3,7 +3,9 @@
 :func:`load_scene` reads an OBJ (with its MTL colours) through the strict
 parser of :mod:`analogy.objfile`, which keeps every object's name exactly as
 its ``o`` / ``g`` line gives it, or any other format trimesh reads (STL, PLY,
-GLB/glTF, OFF), one object per geometry. Coordinates stay as the file gives
+GLB/glTF, OFF), one object per geometry. A folder of per-object PLY point
+clouds, or one PLY point cloud with a per-point ``label``, is a segmented
+point cloud: :mod:`analogy.clouds` turns each object into a mesh. Coordinates stay as the file gives
 them: scene units, scene frame.
 """
 
@@ -16,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .clouds import cloud_sha256, is_cloud, load_cloud_objects
 from .constants import TOL
 from .errors import SceneFileError, UnknownObjectError, shown
 from .fileio import not_regular_reason
@@ -66,7 +69,10 @@ class Scene:
 
 
 def file_sha256(path) -> str:
-    """Hex SHA-256 of a file's bytes (scene identity in the knowledge base), read in 1 MiB pieces."""
+    """Hex SHA-256 of a file's bytes (scene identity in the knowledge base), read in 1 MiB pieces; of a
+    folder of point clouds, its PLYs' names and bytes (:func:`analogy.clouds.cloud_sha256`)."""
+    if Path(path).is_dir():
+        return cloud_sha256(path)
     digest = hashlib.sha256()
     with open(path, "rb") as handle:
         for piece in iter(lambda: handle.read(1 << 20), b""):
@@ -106,9 +112,14 @@ def load_scene(path, unit: str = "mm", up: str = "y") -> Scene:
     path = Path(path)
     check_unit(unit)
     check_up(up)
+    if is_cloud(path):  # a segmented point cloud: a folder of PLYs, or one labelled PLY
+        objects = load_cloud_objects(path, up)
+        for obj in objects:
+            check_object(obj, path)
+        return Scene(path=path, objects=tuple(objects), unit=unit, up=up, sha256=cloud_sha256(path))
     reason = not_regular_reason(path)
     if reason is not None and not reason.startswith(("no such", "cannot")):
-        reason += "; give the path of a scene file (OBJ, STL, PLY, GLB/glTF or OFF)"
+        reason += "; give the path of a scene file (OBJ, STL, PLY, GLB/glTF or OFF) or of a point-cloud folder"
     if reason is not None:
         raise SceneFileError(path, reason)
     if path.suffix.lower() == ".obj":

@@ -5,6 +5,12 @@
 source examples x top rotations, each with the transferred point (on the
 target's box), the point moved onto the target's mesh, and the vector, per
 operation, in the target scene's units and frame.
+
+With ``exact`` contacts the target's box is its oriented box
+(:mod:`analogy.oriented`): contacts, scoring and transfer work in the
+target's own frame, and the suggestions are turned back into the scene
+frame. With ``legacy`` contacts it is the axis-aligned box, as the original
+had it.
 """
 
 from __future__ import annotations
@@ -18,6 +24,7 @@ from .constants import DEFAULTS, TOL
 from .contact import analyse_contacts
 from .examples import OPERATIONS, Example, ExampleList
 from .frames import FACES, half_sizes_to_canonical
+from .oriented import OrientedBox, scene_box
 from .rotations import NAMES
 from .scene import Scene
 from .scoring import LEGACY, Weights, rank, score_matrix
@@ -28,7 +35,7 @@ from .transfer import closest_surface_points, transfer_stroke, transfer_to_scene
 class Suggestion:
     """Where to act and in which direction: (3,) arrays, target scene units and frame.
 
-    point         : on the target's axis-aligned box
+    point         : on the target's box (oriented, or axis-aligned with legacy contacts)
     surface_point : the closest point of the target's mesh to ``point``
     vector        : force direction, as taught (not normalised)
     stroke_mm     : a learned example's stroke scaled to this target (mm), None for the automatic one
@@ -64,6 +71,7 @@ class Solution:
     fractions: np.ndarray
     contact_method: str
     candidates: tuple[Candidate, ...]
+    axes: np.ndarray | None = None  #: (3, 3) the box's local axes (columns) in the scene frame; None: the scene's
 
 
 def target_contacts(scene: Scene, target: str, method: str = "exact", tolerance: float | None = None):
@@ -92,7 +100,9 @@ def solve(
     source = examples if hasattr(examples, "arrays") else ExampleList(examples)
     obj = scene.object(target)
     levels, fractions = target_contacts(scene, target, contact_method, tolerance)
-    box = obj.box
+    oriented = scene_box(scene, target, contact_method)
+    box = obj.box if oriented.aligned else oriented.scene_box()
+    turned = None if oriented.aligned else oriented
     candidates: list[Candidate] = []
     if len(source):
         ex_levels, ex_halves = source.arrays()
@@ -107,31 +117,41 @@ def solve(
                     score=float(match.score),
                     example_rank=match.example_rank,
                     rotation_rank=match.rotation_rank,
-                    suggestions=_transfer_all(example, match.rotation, scene, obj, box),
+                    suggestions=_transfer_all(example, match.rotation, scene, obj, box, turned),
                 )
             )
-    return Solution(scene, target, box, levels, fractions, contact_method, tuple(candidates))
+    return Solution(scene, target, box, levels, fractions, contact_method, tuple(candidates),
+                    None if turned is None else turned.axes)
 
 
-def transfer_candidate(example: Example, rotation: int, scene: Scene, target: str, rank: int = 1) -> Candidate:
+def transfer_candidate(example: Example, rotation: int, scene: Scene, target: str, rank: int = 1,
+                       contact_method: str = DEFAULTS.contact) -> Candidate:
     """One (example, rotation) pair carried onto ``target`` as a Candidate (score NaN: not ranked)."""
     obj = scene.object(target)
+    oriented = scene_box(scene, target, contact_method)
+    box = obj.box if oriented.aligned else oriented.scene_box()
+    turned = None if oriented.aligned else oriented
     return Candidate(rank=rank, example=example, rotation=NAMES[rotation], score=float("nan"), example_rank=rank,
-                     rotation_rank=1, suggestions=_transfer_all(example, rotation, scene, obj, obj.box))
+                     rotation_rank=1, suggestions=_transfer_all(example, rotation, scene, obj, box, turned))
 
 
-def _transfer_all(example: Example, rotation: int, scene: Scene, obj, box: Box) -> dict:
-    """op -> Suggestion (or None) for one candidate: each taught operation carried onto the target."""
+def _transfer_all(example: Example, rotation: int, scene: Scene, obj, box: Box, turned: OrientedBox | None) -> dict:
+    """op -> Suggestion (or None) for one candidate: each taught operation carried onto the target
+    (``turned``: the target's oriented box, the transfer made in its frame and turned back)."""
     moved = {}
     for op in OPERATIONS:
         taught = example.operations.get(op)
         if taught is None:
             moved[op] = None
             continue
-        point, vector = transfer_to_scene(taught.point, taught.vector, example.box, example.up, box, scene.up, rotation)
+        frame_box = box if turned is None else turned.local
+        point, vector = transfer_to_scene(taught.point, taught.vector, example.box, example.up, frame_box, scene.up,
+                                          rotation)
         stroke = None if taught.stroke_mm is None else transfer_stroke(
-            taught.stroke_mm, example.box, taught.vector, example.unit, box, vector, scene.unit
+            taught.stroke_mm, example.box, taught.vector, example.unit, frame_box, vector, scene.unit
         )
+        if turned is not None:
+            point, vector = turned.to_scene(point), turned.to_scene(vector)
         moved[op] = (point, vector, stroke)
     return suggestions_on_mesh(moved, obj)
 
@@ -164,11 +184,20 @@ def solution_to_dict(solution: Solution) -> dict:
         "unit": solution.scene.unit,
         "up": solution.scene.up,
         "contact_method": solution.contact_method,
-        "target_box": {"center": json_vector(solution.box.center), "half_size": json_vector(solution.box.half_size)},
+        "target_box": _box_dict(solution),
         "contacts": {f: int(lv) for f, lv in zip(FACES, solution.levels)},
         "blocked_fraction": {f: float(round(x, 6)) for f, x in zip(FACES, solution.fractions)},
         "candidates": [_candidate_dict(c) for c in solution.candidates],
     }
+
+
+def _box_dict(solution: Solution) -> dict:
+    """The target's box: scene-frame centre, half sizes along its own axes, and (only for a
+    turned box) ``axes``, its local x, y, z axes as scene-frame unit vectors."""
+    box = {"center": json_vector(solution.box.center), "half_size": json_vector(solution.box.half_size)}
+    if solution.axes is not None:
+        box["axes"] = [json_vector(column) for column in np.asarray(solution.axes).T]
+    return box
 
 
 def _candidate_dict(c: Candidate) -> dict:

@@ -21,6 +21,7 @@ from .errors import AnalogyError, AnswersFileError, BadValueError, shown
 from .examples import OPERATIONS, Example, Operation, example_of
 from .formatting import vector_text
 from .frames import FACE_INDEX, FACES, scene_normals, unit_scale
+from .oriented import OrientedBox, aligned_box, scene_box
 from .scene import Scene
 
 LEVEL_WORDS = {0: "free", 1: "partial", 2: "full"}
@@ -75,7 +76,10 @@ def ask_until_valid(ask, say, prompt: str, parse, strict: bool):
 
 
 def face_of(point, box, up: str) -> str:
-    """The face of ``box`` (scene frame) whose plane lies nearest ``point``."""
+    """The face of ``box`` (a scene-frame Box, or an OrientedBox) whose plane lies nearest ``point``."""
+    if isinstance(box, OrientedBox):
+        point = point if box.aligned else box.to_local(point)
+        box = box.local  # its axes are named as the scene's nearest ones
     normals = scene_normals(up)
     best, face = None, FACES[0]
     for name in FACES:
@@ -102,11 +106,13 @@ def vector_words(vector, up: str) -> str:
     return text
 
 
-def check_point_near(point, scene: Scene, target: str) -> np.ndarray:
-    """Return ``point`` if it lies on (or within tolerance of) the target's box surface."""
-    box = scene.object(target).box
-    tolerance = max(TOL.teach_point_mm * unit_scale("mm", scene.unit), TOL.teach_point_relative * float(np.linalg.norm(box.size)))
-    distance = float(box.distance_to_surface(point)[0])
+def check_point_near(point, scene: Scene, target: str, box: OrientedBox | None = None) -> np.ndarray:
+    """Return ``point`` if it lies on (or within tolerance of) the target's box surface
+    (``box``: its oriented box; default its AABB)."""
+    oriented = aligned_box(scene.object(target).vertices) if box is None else box
+    local = oriented.local
+    tolerance = max(TOL.teach_point_mm * unit_scale("mm", scene.unit), TOL.teach_point_relative * float(np.linalg.norm(local.size)))
+    distance = float(local.distance_to_surface(point if oriented.aligned else oriented.to_local(point))[0])
     if distance > tolerance:
         raise BadValueError(
             f"that point is {distance:.1f} {scene.unit} from {target}'s surface (at most {tolerance:.1f} {scene.unit}); "
@@ -138,7 +144,7 @@ def teach_dialogue(
     else:
         target = scene.object(target).name
     index = scene.index(target)
-    box = scene.objects[index].box
+    box = scene_box(scene, target, contacts.method)
     say(f"Target {target}: blocked {blocked_summary(contacts.levels[index])}")
 
     def operation(op: str) -> Operation | None:
@@ -146,7 +152,7 @@ def teach_dialogue(
             ask,
             say,
             f"{op} point (x, y, z | face [u v] | edge like front-top | none): ",
-            lambda a: None if is_none(a) else check_point_near(parse_point(a, box, scene.up), scene, target),
+            lambda a: None if is_none(a) else check_point_near(parse_point(a, box, scene.up), scene, target, box),
             strict,
         )
         if point is None:
@@ -157,17 +163,17 @@ def teach_dialogue(
         say(f"  -> vector {vector_words(vector, scene.up)}")
         return Operation(point=point, vector=vector)
 
-    def build(ops: dict) -> Example:
-        return example_of(
-            scene, target, contacts.levels[index], contacts.fractions[index], contacts.method, dict(ops), origin="taught"
-        )
+    def build(ops: dict, in_box_frame: bool = True) -> Example:
+        """The example as stored (a turned target's in its box's own frame), or as it stands in the scene."""
+        return example_of(scene, target, contacts.levels[index], contacts.fractions[index], contacts.method,
+                          dict(ops), origin="taught", in_box_frame=in_box_frame)
 
     operations = {op: operation(op) for op in OPERATIONS}
     example = build(operations)
     redone = check is not None
     while redone:
         redone = False
-        for op, reason in check(example).items():
+        for op, reason in check(example if box.aligned else build(operations, in_box_frame=False)).items():
             if reason is None or operations.get(op) is None:
                 continue
             choice = ask_until_valid(
@@ -184,6 +190,8 @@ def teach_dialogue(
                 say(f"  -> {op} kept, although it fails in simulation")
         example = build(operations)
     say(example_summary(example))
+    if not box.aligned:
+        say("  (the target is turned: the example is stored in its box's own frame)")
     save = ask_until_valid(ask, say, "Save this example? [y/n]: ", _yes_no, strict)
     return example if save else None
 

@@ -32,6 +32,7 @@ import numpy as np
 from analogy.errors import AnalogyError, BadValueError
 from analogy.examples import example_arrays
 from analogy.frames import FACES, half_sizes_to_canonical
+from analogy.oriented import scene_box
 from analogy.rotations import NAMES
 from analogy.scoring import LEGACY, RATIO_NAMES, Weights, rank, score_matrix
 from analogy.solve import target_contacts, transfer_candidate
@@ -99,7 +100,9 @@ def scene_outcomes(task_path, examples, vectors, ops, contact: str = "exact") ->
         obj = problem.scene.object(problem.target)
         levels, _ = target_contacts(problem.scene, problem.target, contact)
         ex_levels, ex_halves = example_arrays(usable)
-        half = half_sizes_to_canonical(obj.box.half_size, problem.scene.up)
+        oriented = scene_box(problem.scene, problem.target, contact)
+        box = obj.box if oriented.aligned else oriented.scene_box()  # as solve scores it
+        half = half_sizes_to_canonical(box.half_size, problem.scene.up)
         top, pairs = [], []
         for weights in vectors:
             match = rank(score_matrix(levels, half, ex_levels, ex_halves, weights), 1, 1)[0]
@@ -110,7 +113,8 @@ def scene_outcomes(task_path, examples, vectors, ops, contact: str = "exact") ->
         success = []
         with open_verifier(problem) as verifier:
             for example_index, rotation in pairs:
-                candidate = transfer_candidate(usable[example_index], rotation, problem.scene, problem.target)
+                candidate = transfer_candidate(usable[example_index], rotation, problem.scene, problem.target,
+                                               contact_method=contact)
                 row = []
                 for op in ops:
                     s = candidate.suggestions.get(op)

@@ -240,12 +240,17 @@ def test_11_import_refuses_zero_half_sizes_naming_file_and_example(capsys, tmp_p
 def test_14_a_folder_fifo_or_standard_input_as_the_scene_says_what_it_is(tmp_path):
     fifo = tmp_path / "pipe.obj"
     os.mkfifo(fifo)
-    cases = [(tmp_path, "is a folder"), (fifo, "is a pipe (FIFO)"), ("/dev/stdin", "is standard input, a pipe (FIFO)")]
+    cases = [(fifo, "is a pipe (FIFO)"), ("/dev/stdin", "is standard input, a pipe (FIFO)")]
     for scene, phrase in cases:
         done = run_cli("inspect", scene, input="")  # a child process: a regression would hang, not the suite
         assert done.returncode == 2
         assert one_error_line(done.stderr) == (f"error: {scene}: {phrase}, not a regular file; give the path of a "
-                                               "scene file (OBJ, STL, PLY, GLB/glTF or OFF)")
+                                               "scene file (OBJ, STL, PLY, GLB/glTF or OFF) or of a point-cloud folder")
+    (tmp_path / "empty").mkdir()  # a folder is a segmented point cloud: this one holds none
+    done = run_cli("inspect", tmp_path / "empty")
+    assert done.returncode == 2
+    assert one_error_line(done.stderr) == (f"error: {tmp_path / 'empty'}: the folder holds no .ply point clouds "
+                                           "(one per object, named after it)")
 
 
 # -- 16: echoed values are cut

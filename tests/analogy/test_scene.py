@@ -252,7 +252,7 @@ def test_trimesh_formats_refuse_coordinates_beyond_the_documented_magnitude(tmp_
 @pytest.mark.parametrize(
     "make, phrase",
     [
-        (lambda tmp: tmp, "is a folder, not a regular file"),
+        (lambda tmp: tmp, "the folder holds no .ply point clouds"),  # a folder is a point-cloud scene
         (lambda tmp: (os.mkfifo(tmp / "pipe.obj"), tmp / "pipe.obj")[1], "is a pipe (FIFO), not a regular file"),
         (lambda tmp: "/dev/null", "is a character device, not a regular file"),
         (lambda tmp: tmp / "absent.obj", "no such file"),
