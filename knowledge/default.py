@@ -2,7 +2,9 @@
 
 The default knowledge base is reproducible from text: ``knowledge/examples/*.toml``
 (one file per taught example in the :mod:`knowledge.textio` format), loaded in
-sorted file-name order. :func:`ensure_default_kb` (re)builds the SQLite file
+sorted file-name order, then ``knowledge/learned/*.toml`` (examples learned by
+``analogy learn`` on generated training scenes; ``knowledge/learned/reproduce.sh``
+rebuilds them). :func:`ensure_default_kb` (re)builds the SQLite file
 when it is missing, unreadable, or when the SHA-256 of the example files
 (names and contents, plus the schema version) differs from the one stored in
 its ``meta`` table. A build goes into a uniquely named temp file in the same
@@ -33,6 +35,8 @@ log = logging.getLogger(__name__)
 PACKAGE_DIR = Path(__file__).resolve().parent
 #: The shipped example files, one taught example per ``*.toml``.
 EXAMPLES_DIR = PACKAGE_DIR / "examples"
+#: Examples learned from simulation on generated training scenes, loaded after the taught ones.
+LEARNED_DIR = PACKAGE_DIR / "learned"
 DEFAULT_NAME = "default.db"
 #: ``meta`` key holding :func:`examples_hash` of the files a default KB was built from.
 HASH_KEY = "examples_sha256"
@@ -112,8 +116,11 @@ def ensure_default_kb(path=None, examples_dir=None) -> Path:
     Raises KnowledgeBaseError naming the example file at fault if one does not
     parse; an existing database is then left as it was.
     """
+    shipped = examples_dir is None
     examples_dir = Path(examples_dir) if examples_dir is not None else EXAMPLES_DIR
     files = example_files(examples_dir)
+    if shipped and LEARNED_DIR.is_dir():
+        files += example_files(LEARNED_DIR)
     digest = examples_hash(files)
     if path is None:
         packaged = PACKAGE_DIR / DEFAULT_NAME
@@ -162,5 +169,5 @@ def add_to_default(example, examples_dir=None, path=None) -> Path:
             break
     else:
         raise KnowledgeBaseError(f"no free file name for {base}.toml in {examples_dir}")
-    ensure_default_kb(path, examples_dir)
+    ensure_default_kb(path, None if examples_dir.resolve() == EXAMPLES_DIR else examples_dir)
     return target

@@ -21,11 +21,12 @@ EXAMPLES = ROOT / "knowledge" / "examples"
 
 @pytest.fixture(scope="module")
 def training(tmp_path_factory):
-    """Four generated scenes (seed 1000, a training seed: never used for a reported test figure) and what
-    learn made of them."""
+    """Four generated scenes (seed 1100, a training seed: never used for a reported test figure, and not
+    the shipped learned knowledge's 1000, whose examples would make these duplicates) and what learn made
+    of them."""
     folder = tmp_path_factory.mktemp("train")
-    generate("freezer-stack", 2, 1000, folder)
-    generate("cans-shelf", 2, 1000, folder)
+    generate("freezer-stack", 2, 1100, folder)
+    generate("cans-shelf", 2, 1100, folder)
     kb = folder / "learned.db"
     report = learn([folder], kb, ops=("pull",), budget=6)
     return folder, kb, report
@@ -39,7 +40,7 @@ def test_learned_examples_carry_origin_family_seed_and_are_verified(training):
         examples = base.examples()
     assert len(examples) == len(added)
     for e in examples:
-        assert e.origin == "simulated" and e.family in ("freezer-stack", "cans-shelf") and e.seed == 1000
+        assert e.origin == "simulated" and e.family in ("freezer-stack", "cans-shelf") and e.seed == 1100
         assert "learned by analogy learn" in e.origin_detail and e.operations["pull"] is not None
 
 
@@ -89,7 +90,7 @@ def test_eval_leave_family_out_runs_from_the_command_line(capsys, training):
 
 
 def test_learn_command_reports_each_scene(capsys, tmp_path):
-    generate("freezer-stack", 1, 1001, tmp_path)
+    generate("freezer-stack", 1, 1101, tmp_path)
     code, out, err = cli(capsys, "learn", tmp_path, "--kb", tmp_path / "k.db", "--ops", "pull", "--budget", "3",
                          "--quiet")
     assert code == 0, err

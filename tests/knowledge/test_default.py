@@ -165,10 +165,24 @@ def test_read_only_package_builds_in_the_cache(tmp_path, monkeypatch, examples_d
     monkeypatch.setattr(os, "access", lambda path, mode: False)
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
     monkeypatch.setattr(default, "EXAMPLES_DIR", examples_dir)
+    monkeypatch.setattr(default, "LEARNED_DIR", tmp_path / "no-learned")
     monkeypatch.setattr(default, "PACKAGE_DIR", tmp_path / "read-only-package")
     path = ensure_default_kb()
     assert path == tmp_path / "cache" / "analogy" / "default.db"
     assert len(built(path)[0]) == 3
+
+
+def test_the_default_holds_the_taught_then_the_learned_examples(tmp_path, monkeypatch):
+    from knowledge.default import LEARNED_DIR
+    from knowledge.textio import read_file
+
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    monkeypatch.setattr(os, "access", lambda path, mode: False)  # build in the cache, not the package
+    stored, _ = built(ensure_default_kb())
+    taught = [e for p in example_files(EXAMPLES_DIR) for e in read_file(p)]
+    learned = [e for p in example_files(LEARNED_DIR) for e in read_file(p)]
+    assert learned and all(e.origin == "simulated" and e.family and e.seed == 1000 for e in learned)
+    assert [e.scene for e in stored] == [e.scene for e in taught + learned]
 
 
 def test_the_shipped_examples_build(tmp_path):
@@ -183,6 +197,7 @@ def test_a_current_prebuilt_db_in_a_read_only_package_is_used(tmp_path, monkeypa
     package.mkdir()
     ensure_default_kb(package / "default.db", examples_dir)
     monkeypatch.setattr(default, "EXAMPLES_DIR", examples_dir)
+    monkeypatch.setattr(default, "LEARNED_DIR", tmp_path / "no-learned")
     monkeypatch.setattr(default, "PACKAGE_DIR", package)
     monkeypatch.setattr(os, "access", lambda path, mode: False)
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
