@@ -66,6 +66,29 @@ def _sigint_ignored():
         signal.signal(signal.SIGINT, previous)
 
 
+def ordered_map(work, items, workers: int):
+    """``work(item)`` for each of ``items``, results in order: here, or in ``workers`` spawned processes
+    (Ctrl-C in the parent ends them; ``work`` must be picklable, e.g. a module-level function or partial)."""
+    if workers <= 1 or len(items) <= 1:
+        for item in items:
+            yield work(item)
+        return
+    import multiprocessing
+
+    context = multiprocessing.get_context("spawn")
+    with _sigint_ignored():
+        pool = context.Pool(processes=min(workers, len(items)), initializer=_worker_init)
+    try:
+        yield from pool.imap(work, items, chunksize=1)
+    except BaseException:
+        pool.terminate()
+        raise
+    else:
+        pool.close()
+    finally:
+        pool.join()
+
+
 def run_pool(jobs, knowledge, settings, workers, collect) -> None:
     """Run the jobs in ``workers`` spawned processes; ``collect`` each result as it arrives."""
     import multiprocessing

@@ -40,6 +40,7 @@ from pipeline.problem import load_problem
 from pipeline.solving import solve
 from pipeline.verifying import check_ops, confirmed_example, verify
 
+from .executors import ordered_map
 from .modes import Knowledge, example_matches
 from .suite import collect_suite
 
@@ -142,7 +143,7 @@ def learn(suite, kb_path, ops=DEFAULTS.ops, budget: int = DEFAULTS.budget, worke
         work = functools.partial(_learn_one, knowledge=knowledge, ops=ops, budget=budget, options=options)
         known = list(snapshot)
         done = len(report)
-        for (path, sha), (example, why) in zip(todo, _map(work, [p for p, _ in todo], workers)):
+        for (path, sha), (example, why) in zip(todo, ordered_map(work, [p for p, _ in todo], workers)):
             with kb.transaction():
                 if example is None:
                     entry = Learned(path, Path(path).stem, "error" if why.startswith("error") else "nothing",
@@ -164,30 +165,6 @@ def learn(suite, kb_path, ops=DEFAULTS.ops, budget: int = DEFAULTS.budget, worke
 
 def _learn_one(path: str, knowledge: Knowledge, ops, budget: int, options: SolveOptions):
     return learn_scene(path, knowledge, ops, budget, options)
-
-
-def _map(work, items, workers: int):
-    """``work`` over ``items`` in order: here, or in ``workers`` spawned processes (results in order)."""
-    if workers <= 1 or len(items) <= 1:
-        for item in items:
-            yield work(item)
-        return
-    import multiprocessing
-
-    from .executors import _sigint_ignored, _worker_init
-
-    context = multiprocessing.get_context("spawn")
-    with _sigint_ignored():
-        pool = context.Pool(processes=min(workers, len(items)), initializer=_worker_init)
-    try:
-        yield from pool.imap(work, items, chunksize=1)
-    except BaseException:
-        pool.terminate()
-        raise
-    else:
-        pool.close()
-    finally:
-        pool.join()
 
 
 def _ops(example: Example) -> tuple[str, ...]:

@@ -41,13 +41,12 @@ import math
 
 import numpy as np
 
-from ..errors import AnalogyError
+from ..errors import AnalogyError, BadValueError
 from ..frames import unit_scale
+from ..scan import labelled_ply_bytes
 
 #: Random stream of the cloud samples (see :func:`analogy.generate.scenes.scene_rng`).
 CLOUD_STREAM = 3
-
-_RECORD = np.dtype([("x", "<f4"), ("y", "<f4"), ("z", "<f4"), ("label", "<i4")])
 
 
 def surface_samples(objects, unit: str, spacing_mm: float, min_points: int, rng) -> tuple[np.ndarray, np.ndarray]:
@@ -71,16 +70,9 @@ def surface_samples(objects, unit: str, spacing_mm: float, min_points: int, rng)
 
 
 def ply_bytes(points, labels, names, unit: str, up: str, comment: str) -> bytes:
-    """The labelled binary PLY (see the module docstring) of (n, 3) ``points``, (n,) ``labels`` and ``names``."""
-    for name in names:
-        if "\n" in name or "\r" in name:
-            raise AnalogyError(f"generator bug: object name {name!r} spans lines")
-    header = ["ply", "format binary_little_endian 1.0", f"comment {comment}", f"comment unit {unit}", f"comment up {up}"]
-    header += [f"obj_info label {k} {name}" for k, name in enumerate(names)]
-    header += [f"element vertex {len(points)}", "property float x", "property float y", "property float z",
-               "property int label", "end_header"]
-    records = np.empty(len(points), dtype=_RECORD)
-    points = np.asarray(points, dtype=np.float64)
-    records["x"], records["y"], records["z"] = points[:, 0], points[:, 1], points[:, 2]
-    records["label"] = labels
-    return ("\n".join(header) + "\n").encode("utf-8") + records.tobytes()
+    """The labelled binary PLY (see the module docstring) of (n, 3) ``points``, (n,) ``labels`` and ``names``:
+    :func:`analogy.scan.labelled_ply_bytes` with the generator's comment, unit and up lines."""
+    try:
+        return labelled_ply_bytes(points, labels, names, comments=(comment, f"unit {unit}", f"up {up}"))
+    except BadValueError as exc:
+        raise AnalogyError(f"generator bug: {exc}") from None
