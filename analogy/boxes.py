@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .errors import BadValueError
 from .frames import CANONICAL_NORMALS, FACE_INDEX, half_sizes_to_canonical, to_canonical
 
 
@@ -94,5 +95,5 @@ def edge_point(box: Box, face_a: str, face_b: str) -> np.ndarray:
     na = CANONICAL_NORMALS[FACE_INDEX[face_a]]
     nb = CANONICAL_NORMALS[FACE_INDEX[face_b]]
     if np.any(na * nb != 0) or not np.any(na + nb):
-        raise ValueError(f"faces {face_a!r} and {face_b!r} do not share an edge")
+        raise BadValueError(f"faces {face_a!r} and {face_b!r} do not share an edge")
     return box.center + (na + nb) * box.half_size

@@ -20,6 +20,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from analogy.errors import BadValueError
+
 #: The 0.975 quantile of the standard normal distribution: two-sided 95 %.
 Z95 = 1.959963984540054
 
@@ -27,10 +29,10 @@ Z95 = 1.959963984540054
 def _check_counts(k, n) -> tuple[int, int]:
     """(k, n) as ints; ValueError unless 0 <= k <= n are whole numbers."""
     if isinstance(k, bool) or isinstance(n, bool) or int(k) != k or int(n) != n:
-        raise ValueError(f"expected whole numbers of successes and trials, got k={k!r}, n={n!r}")
+        raise BadValueError(f"expected whole numbers of successes and trials, got k={k!r}, n={n!r}")
     k, n = int(k), int(n)
     if n < 0 or not 0 <= k <= n:
-        raise ValueError(f"expected 0 <= k <= n, got k={k}, n={n}")
+        raise BadValueError(f"expected 0 <= k <= n, got k={k}, n={n}")
     return k, n
 
 
@@ -43,7 +45,7 @@ def wilson_interval(k, n, z: float = Z95) -> tuple[float, float]:
     """
     k, n = _check_counts(k, n)
     if not z > 0:
-        raise ValueError(f"expected z > 0, got {z!r}")
+        raise BadValueError(f"expected z > 0, got {z!r}")
     if n == 0:
         return 0.0, 1.0
     p = k / n
