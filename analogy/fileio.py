@@ -142,7 +142,22 @@ def write_bytes_atomic(path, data: bytes) -> Path:
     if st is not None and not stat.S_ISREG(st.st_mode):
         _write_stream(path, data)
         return path
-    mode = stat.S_IMODE(st.st_mode) if st is not None else _new_file_mode()
+    tmp = _synced_temp(path, data, stat.S_IMODE(st.st_mode) if st is not None else _new_file_mode())
+    try:
+        os.replace(tmp, path)
+    except BaseException as exc:
+        Path(tmp).unlink(missing_ok=True)
+        if isinstance(exc, OSError):
+            raise OutputFileError(path, f"cannot write: {exc.strerror or exc}") from None
+        raise
+    return path
+
+
+def _synced_temp(path: Path, data: bytes, mode: int) -> str:
+    """A temp file beside ``path`` holding ``data``, flushed to disk, with permissions ``mode``: its name.
+
+    OutputFileError naming ``path`` when it cannot be made; nothing is left behind on any failure.
+    """
     try:
         fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name[:100]}.", suffix=".tmp")
     except OSError as exc:
@@ -153,13 +168,12 @@ def write_bytes_atomic(path, data: bytes) -> Path:
             handle.flush()
             os.fsync(handle.fileno())
         os.chmod(tmp, mode)
-        os.replace(tmp, path)
     except BaseException as exc:
         Path(tmp).unlink(missing_ok=True)
         if isinstance(exc, OSError):
             raise OutputFileError(path, f"cannot write: {exc.strerror or exc}") from None
         raise
-    return path
+    return tmp
 
 
 def write_bytes_new(path, data: bytes) -> bool:
@@ -171,16 +185,8 @@ def write_bytes_new(path, data: bytes) -> bool:
     """
     path = Path(path)
     _check_output_path(path)
+    tmp = _synced_temp(path, data, _new_file_mode())
     try:
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name[:100]}.", suffix=".tmp")
-    except OSError as exc:
-        raise OutputFileError(path, f"cannot write: {exc.strerror or exc}") from None
-    try:
-        with os.fdopen(fd, "wb") as handle:
-            handle.write(data)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.chmod(tmp, _new_file_mode())
         os.link(tmp, path)
     except FileExistsError:
         return False

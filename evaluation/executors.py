@@ -66,6 +66,26 @@ def _sigint_ignored():
         signal.signal(signal.SIGINT, previous)
 
 
+@contextlib.contextmanager
+def _spawned_pool(processes: int):
+    """A pool of ``processes`` spawned workers that ignore Ctrl-C; terminated if the block raises
+    (Ctrl-C in the parent included), else closed; always joined."""
+    import multiprocessing
+
+    context = multiprocessing.get_context("spawn")
+    with _sigint_ignored():  # spawned children start with Ctrl-C ignored, before the initializer runs
+        pool = context.Pool(processes=processes, initializer=_worker_init)
+    try:
+        yield pool
+    except BaseException:
+        pool.terminate()
+        raise
+    else:
+        pool.close()
+    finally:
+        pool.join()
+
+
 def ordered_map(work, items, workers: int):
     """``work(item)`` for each of ``items``, results in order: here, or in ``workers`` spawned processes
     (Ctrl-C in the parent ends them; ``work`` must be picklable, e.g. a module-level function or partial)."""
@@ -73,40 +93,16 @@ def ordered_map(work, items, workers: int):
         for item in items:
             yield work(item)
         return
-    import multiprocessing
-
-    context = multiprocessing.get_context("spawn")
-    with _sigint_ignored():
-        pool = context.Pool(processes=min(workers, len(items)), initializer=_worker_init)
-    try:
+    with _spawned_pool(min(workers, len(items))) as pool:
         yield from pool.imap(work, items, chunksize=1)
-    except BaseException:
-        pool.terminate()
-        raise
-    else:
-        pool.close()
-    finally:
-        pool.join()
 
 
 def run_pool(jobs, knowledge, settings, workers, collect) -> None:
     """Run the jobs in ``workers`` spawned processes; ``collect`` each result as it arrives."""
-    import multiprocessing
-
-    context = multiprocessing.get_context("spawn")
     task = functools.partial(run_scene, knowledge=knowledge, settings=settings)
-    with _sigint_ignored():  # spawned children start with Ctrl-C ignored, before the initializer runs
-        pool = context.Pool(processes=min(workers, len(jobs)), initializer=_worker_init)
-    try:
+    with _spawned_pool(min(workers, len(jobs))) as pool:
         for index, result in pool.imap_unordered(task, jobs, chunksize=1):
             collect(index, result)
-    except BaseException:
-        pool.terminate()
-        raise
-    else:
-        pool.close()
-    finally:
-        pool.join()
 
 
 def _import_distributed():
