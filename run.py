@@ -109,8 +109,9 @@ def _say(text: str) -> None:
     print(text)
 
 
-def _with_target(args, problem, contacts):
-    """The problem with its target: --target, else the task's target, else asked on a terminal."""
+def _with_target(args, problem):
+    """The problem with its target: --target, else the task's target, else asked on a terminal
+    (the object table, with its contact analysis, only then)."""
     from analogy.teach import ask_until_valid, object_table, pick_object
 
     if args.target:
@@ -120,7 +121,7 @@ def _with_target(args, problem, contacts):
     scene = problem.scene
     if not sys.stdin.isatty():
         raise UsageError(f"no target: give --target NAME or a task file with [task] target; objects: {', '.join(scene.names)}")
-    print(object_table(scene, contacts), file=sys.stderr)
+    print(object_table(scene, problem.contacts(args.contact, args.tolerance)), file=sys.stderr)
     name = ask_until_valid(_ask_terminal, lambda t: print(t, file=sys.stderr), "Target object (number or name): ",
                            lambda a: pick_object(a, scene), strict=False)
     return problem.with_target(name)
@@ -185,7 +186,7 @@ def cmd_solve(args) -> int:
     from pipeline import solution_to_dict, solve
 
     problem = _problem(args)
-    problem = _with_target(args, problem, problem.contacts(args.contact, args.tolerance))
+    problem = _with_target(args, problem)
     if not args.verify:
         for flag in ("verify_all", "render", "save"):
             if getattr(args, flag):
@@ -666,8 +667,6 @@ def _simulate_parser(sub) -> None:
 
 
 def _scene_options(p, contact=True):
-    from analogy.constants import DEFAULTS, TOL
-
     p.add_argument("scene", help="scene file (OBJ, STL, PLY, GLB/glTF, OFF) or its task file (.toml)")
     p.add_argument("--task", metavar="FILE", help="task file (default: the .toml beside the scene)")
     p.add_argument("--unit", choices=("mm", "cm", "m"), help="scene unit (default: from the task file, else mm)")
@@ -675,11 +674,18 @@ def _scene_options(p, contact=True):
     p.add_argument("--lenient", action="store_true",
                    help="an unknown key in the task file's [scene] / [task] is a warning, not an error")
     if contact:
-        p.add_argument("--contact", choices=("exact", "legacy"), default=DEFAULTS.contact,
-                       help=f"contact analysis: exact (real meshes) or legacy (the original's centroid rule); "
-                            f"default {DEFAULTS.contact}")
-        p.add_argument("--tolerance", type=float, metavar="T",
-                       help=f"contact tolerance in scene units (default: {TOL.contact_mm:g} mm in the scene's unit)")
+        _contact_options(p)
+
+
+def _contact_options(p) -> None:
+    """How contacts are found (every command that analyses a scene)."""
+    from analogy.constants import DEFAULTS, TOL
+
+    p.add_argument("--contact", choices=("exact", "legacy"), default=DEFAULTS.contact,
+                   help=f"contact analysis: exact (real meshes) or legacy (the original's centroid rule); "
+                        f"default {DEFAULTS.contact}")
+    p.add_argument("--tolerance", type=float, metavar="T",
+                   help=f"contact tolerance in scene units (default: {TOL.contact_mm:g} mm in the scene's unit)")
 
 
 def _matching_options(p) -> None:
@@ -872,9 +878,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="local processes (default) or a Dask cluster (needs the dask extra)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="Dask scheduler address, for --executor dask")
     _matching_options(p)
-    p.add_argument("--contact", choices=("exact", "legacy"), default=DEFAULTS.contact,
-                   help=f"contact analysis (default {DEFAULTS.contact})")
-    p.add_argument("--tolerance", type=float, metavar="T", help="contact tolerance in scene units")
+    _contact_options(p)
     p.add_argument("--json", action="store_true", help="print the results as JSON instead of the table")
     p.add_argument("--json-file", metavar="FILE", help="write the results as JSON into FILE")
     p.add_argument("--csv", metavar="FILE", help="write one CSV row per scene and operation")
@@ -925,9 +929,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help=f"most trials per operation (default {DEFAULTS.budget})")
     p.add_argument("--workers", type=int, default=1, metavar="N", help="worker processes (default 1)")
     _matching_options(p)
-    p.add_argument("--contact", choices=("exact", "legacy"), default=DEFAULTS.contact,
-                   help=f"contact analysis (default {DEFAULTS.contact})")
-    p.add_argument("--tolerance", type=float, metavar="T", help="contact tolerance in scene units")
+    _contact_options(p)
     p.add_argument("--json", action="store_true", help="print what each scene gave as JSON")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_learn)
