@@ -140,7 +140,7 @@ def learn(suite, kb_path, ops=DEFAULTS.ops, budget: int = DEFAULTS.budget, worke
             else:
                 todo.append((path, sha))
         knowledge = Knowledge.of(snapshot)
-        work = functools.partial(_learn_one, knowledge=knowledge, ops=ops, budget=budget, options=options)
+        work = functools.partial(learn_scene, knowledge=knowledge, ops=ops, budget=budget, options=options)
         known = list(snapshot)
         done = len(report)
         for (path, sha), (example, why) in zip(todo, ordered_map(work, [p for p, _ in todo], workers)):
@@ -161,10 +161,6 @@ def learn(suite, kb_path, ops=DEFAULTS.ops, budget: int = DEFAULTS.budget, worke
             if progress is not None:
                 progress(done, len(paths))
     return report
-
-
-def _learn_one(path: str, knowledge: Knowledge, ops, budget: int, options: SolveOptions):
-    return learn_scene(path, knowledge, ops, budget, options)
 
 
 def _ops(example: Example) -> tuple[str, ...]:

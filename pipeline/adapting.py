@@ -112,7 +112,8 @@ def variants(problem, target: str, candidate: Candidate, op: str, result, fracti
     s = candidate.suggestions[op]
     point, vector = np.asarray(s.surface_point, dtype=np.float64), np.asarray(s.vector, dtype=np.float64)
     mm = UNITS[scene.unit] / UNITS["mm"]
-    moves = [_moved(problem, obj, point, share) for share in SHIFTS]
+    nearest = _nearest_other(problem, obj.name, point)  # what most likely blocked the effector
+    moves = [_moved(obj, point, share, nearest) for share in SHIFTS]
     normal = _face_normal(obj.box, point)
     tilts = [_tilted(vector, _open_direction(scene.up, fractions, vector, op), deg, normal) for deg in TILTS_DEG]
     up = scene_normals(scene.up)[0]
@@ -189,15 +190,15 @@ def _face_centre(obj, point: np.ndarray, face: str | None, up: str):
     return on_mesh, on_mesh - point
 
 
-def _moved(problem, obj, point: np.ndarray, share: float):
-    """(point on the mesh, shift) after moving ``point`` across its face away from the nearest other
-    object by ``share`` of the face's extent; (None, None) when it cannot move."""
+def _moved(obj, point: np.ndarray, share: float, nearest: np.ndarray | None):
+    """(point on the mesh, shift) after moving ``point`` across its face away from ``nearest`` (the
+    nearest point of another object, or None) by ``share`` of the face's extent; (None, None) when it
+    cannot move."""
     box = obj.box
     lower, upper = box.center - box.half_size, box.center + box.half_size
     axis = int(np.flatnonzero(_face_normal(box, point))[0])
     plane = np.ones(3, dtype=bool)
     plane[axis] = False
-    nearest = _nearest_other(problem, obj.name, point)
     away = np.where(plane, point - nearest, 0.0) if nearest is not None else np.zeros(3)
     if np.linalg.norm(away) < 1e-9 * max(float(np.abs(point).max()), 1.0):
         away = np.where(plane, box.center - point, 0.0)  # nothing to flee: toward the face's middle

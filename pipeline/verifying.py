@@ -12,6 +12,7 @@ mesh (``surface_point``) with its vector. Every trial made is kept, in order.
 from __future__ import annotations
 
 import dataclasses
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -105,8 +106,6 @@ def require_render_dir(render_dir) -> Path | None:
         folder.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise BadValueError(f"cannot write images into {folder}: {exc.strerror or exc}") from None
-    import os
-
     if not os.access(folder, os.W_OK | os.X_OK):
         raise BadValueError(f"cannot write images into {folder}: permission denied")
     return folder
