@@ -55,8 +55,7 @@ class Box:
 
     def extent_along(self, direction) -> float:
         """Full width of the box along ``direction`` (3,), any length; same units as the box."""
-        d = np.asarray(direction, dtype=np.float64)
-        return float(2.0 * np.abs(d / np.linalg.norm(d)) @ self.half_size)
+        return extent_along(self.half_size, direction)
 
     def contains(self, points, tolerance: float = 0.0) -> np.ndarray:
         """(n,) bool: which of ``points`` (n, 3) lie within the box grown by ``tolerance``."""
@@ -70,6 +69,13 @@ class Box:
         outside = np.linalg.norm(np.maximum(d, 0.0), axis=1)
         inside = np.minimum(d.max(axis=1), 0.0)
         return np.where(outside > 0.0, outside, -inside)
+
+
+def extent_along(half_size, direction) -> float:
+    """Full width of a box with ``half_size`` (3,) along ``direction`` (3,), any length; same units."""
+    d = np.asarray(direction, dtype=np.float64)
+    d = d / np.linalg.norm(d)
+    return float(2.0 * np.abs(d) @ np.asarray(half_size, dtype=np.float64))
 
 
 def face_point(box: Box, face: str, u: float = 0.5, v: float = 0.5) -> np.ndarray:

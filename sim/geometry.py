@@ -292,13 +292,6 @@ def face_grid(lower, upper, axis: int, sign: int, n: int) -> np.ndarray:
     return pts
 
 
-def support_extent(half_size, direction) -> float:
-    """Extent (full width) of a box with ``half_size`` (3,) along the unit ``direction`` (3,)."""
-    d = np.asarray(direction, dtype=np.float64)
-    d = d / np.linalg.norm(d)
-    return float(2.0 * np.abs(d) @ np.asarray(half_size, dtype=np.float64))
-
-
 #: A ray whose direction lies within this (sine of the angle) of a triangle's plane misses it.
 PARALLEL_RAY = 1e-9
 

@@ -158,3 +158,11 @@ def test_to_canonical():
     np.testing.assert_array_equal(zup.half_size, [10, 30, 20])
     # The scene-frame top (+z) of a z-up box is the canonical top (+y).
     np.testing.assert_array_equal(face_point(zup, "top"), [1, 33, -2])
+
+
+def test_extent_along():
+    from analogy.boxes import extent_along
+
+    assert extent_along([1.0, 2.0, 3.0], [0, 0, -5]) == pytest.approx(6.0)
+    assert extent_along([1.0, 1.0, 0.0], [1, 1, 0]) == pytest.approx(2.0 * np.sqrt(2.0))
+    assert Box(np.zeros(3), np.array([1.0, 2.0, 3.0])).extent_along([0, 2, 0]) == pytest.approx(4.0)

@@ -174,8 +174,3 @@ def test_face_grid_covers_the_face_at_cell_centres():
     assert sorted(set(points[:, 2])) == [2.0, 6.0]
     low = geometry.face_grid([0, 0, 0], [4, 2, 8], axis=0, sign=-1, n=3)
     np.testing.assert_allclose(low[:, 0], 0.0)
-
-
-def test_support_extent():
-    assert geometry.support_extent([1.0, 2.0, 3.0], [0, 0, -5]) == pytest.approx(6.0)
-    assert geometry.support_extent([1.0, 1.0, 0.0], [1, 1, 0]) == pytest.approx(2.0 * np.sqrt(2.0))
