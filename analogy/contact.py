@@ -145,6 +145,17 @@ def analyse_contacts(scene: "Scene", method: str = "exact", tolerance: float | N
     return Contacts(levels=levels, fractions=fractions, method=method, tolerance=tol, boxes=boxes)
 
 
+#: The side faces (not top or bottom), in FACES order: where a robot approaches from.
+SIDES: tuple[str, ...] = ("front", "back", "right", "left")
+
+
+def least_blocked(fractions, among=FACES) -> str:
+    """The face of ``among`` with the least blocked fraction of ``fractions`` (6,) (FACES order; NaN,
+    unknown, counts as fully blocked); ties go to the first in FACES order."""
+    blocked = [1.0 if np.isnan(fractions[FACES.index(f)]) else float(fractions[FACES.index(f)]) for f in among]
+    return among[int(np.argmin(blocked))]
+
+
 def check_tolerance(tolerance) -> float:
     """Return ``tolerance`` as a float if it is finite and >= 0, else raise BadValueError."""
     try:

@@ -36,14 +36,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from analogy.boxes import edge_point, face_point
+from analogy.contact import SIDES, least_blocked
 from analogy.errors import BadValueError
 from analogy.frames import CANONICAL_NORMALS, FACE_INDEX, FACES, OPPOSITE, from_canonical, scene_normals
 from analogy.transfer import closest_surface_points
 
 BASELINES: tuple[str, ...] = ("fixed", "random", "search")
 
-#: The side faces a robot can approach from (the open-side rule looks only at these).
-SIDES: tuple[str, ...] = ("front", "back", "right", "left")
 
 #: Face coordinates of the search's points on each face.
 SEARCH_UV: tuple[float, ...] = (0.2, 0.5, 0.8)
@@ -75,8 +74,7 @@ def check_baselines(names) -> tuple[str, ...]:
 
 def open_side(fractions) -> str:
     """The side face with the least blocked fraction (NaN counts as fully blocked); ties in FACES order."""
-    blocked = [1.0 if np.isnan(fractions[FACE_INDEX[f]]) else float(fractions[FACE_INDEX[f]]) for f in SIDES]
-    return SIDES[int(np.argmin(blocked))]
+    return least_blocked(fractions, SIDES)
 
 
 def fixed_actions(scene, target: str, fractions, op: str) -> list[Action]:

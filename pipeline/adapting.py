@@ -29,6 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from analogy.contact import SIDES, least_blocked
 from analogy.frames import FACES, UNITS, scene_normals
 from analogy.solve import Candidate
 from analogy.transfer import closest_surface_points
@@ -139,7 +140,7 @@ def variants(problem, target: str, candidate: Candidate, op: str, result, fracti
         return Variant(p_new, vec, Adaptation(rank, d_mm, p_dir, t_deg, t_dir, stroke))
 
     if result.stage == "rejected":
-        centres = ([_face_centre(obj, point, face, scene.up) for face in (None, _least_blocked(fractions))]
+        centres = ([_face_centre(obj, point, face, scene.up) for face in (None, least_blocked(fractions))]
                    if op == "pull" else [])
         plan = [*(v(new_point=c) for c in centres), v(new_point=moves[0]), v(new_point=moves[1]), v(tilt=tilts[0]),
                 v(tilt=tilts[1]), v(new_point=moves[0], tilt=tilts[0])]
@@ -170,12 +171,6 @@ def _face_normal(box, point: np.ndarray) -> np.ndarray:
     normal = np.zeros(3)
     normal[nearest % 3] = -1.0 if nearest < 3 else 1.0
     return normal
-
-
-def _least_blocked(fractions) -> str:
-    """The face with the least blocked fraction (NaN counts as blocked); ties in FACES order."""
-    blocked = [1.0 if np.isnan(f) else float(f) for f in fractions]
-    return FACES[int(np.argmin(blocked))]
 
 
 def _face_centre(obj, point: np.ndarray, face: str | None, up: str):
@@ -229,9 +224,7 @@ def _open_direction(up: str, fractions, vector: np.ndarray, op: str) -> np.ndarr
     normals = scene_normals(up)
     if op == "pull":
         return normals[0]
-    sides = [2, 3, 4, 5]
-    blocked = [1.0 if np.isnan(fractions[i]) else float(fractions[i]) for i in sides]
-    return normals[sides[int(np.argmin(blocked))]]
+    return normals[FACES.index(least_blocked(fractions, SIDES))]
 
 
 def _tilted(vector: np.ndarray, toward: np.ndarray, degrees: float, normal: np.ndarray):
