@@ -550,7 +550,7 @@ def cmd_learn(args) -> int:
 
     report = learn(args.suite, args.kb, ops=args.ops, budget=args.budget, workers=args.workers,
                    options=_solve_options(args), progress=Progress("learn", args.quiet or args.json),
-                   start_from=args.start_from, use_start=not args.alone)
+                   start_from=args.start_from, use_start=not args.alone, explore=args.explore)
     counts = {status: sum(1 for r in report if r.status == status)
               for status in ("added", "duplicate", "nothing", "error", "skipped")}
     if args.json:
@@ -927,6 +927,9 @@ def build_parser() -> argparse.ArgumentParser:
     _ops_option(p, "learn")
     p.add_argument("--budget", type=int, default=DEFAULTS.budget, metavar="N",
                    help=f"most trials per operation (default {DEFAULTS.budget})")
+    p.add_argument("--explore", action="store_true",
+                   help="where the analogy and its adaptations fail on an operation, try the search sweep "
+                        "(up to 540 trials) and learn its first success: for training scenes, slow")
     p.add_argument("--workers", type=int, default=1, metavar="N", help="worker processes (default 1)")
     _matching_options(p)
     _contact_options(p)

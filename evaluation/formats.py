@@ -95,7 +95,8 @@ def to_markdown(evaluation: Evaluation, timings: bool = True) -> str:
             lines += _md_rates(evaluation.rates(method=name))
         if evaluation.possible_rates() is not None:
             for method in ("analogy", *evaluation.baselines):
-                lines += ["", f"## {method}: over the scenes where search reached the goal with the operation", ""]
+                lines += ["", f"## {method}: over the scenes where search reached the goal with the operation "
+                          "(any: with some operation)", ""]
                 lines += _md_rates(evaluation.possible_rates(method))
         lines.append("")
     return "\n".join(lines)
@@ -190,7 +191,7 @@ def text_table(e: Evaluation) -> str:
             lines.append(f"baseline {name} (budget {e.settings.get('budget')}):" if name == "random" else f"baseline {name}:")
             lines += _text_rates(e.rates(method=name), "  ")
         if e.possible_rates() is not None:
-            lines.append("over the scenes where search reached the goal with the operation:")
+            lines.append("over the scenes where search reached the goal with the operation (any: with some operation):")
             for method in ("analogy", *e.baselines):
                 lines.append(f"  {method}:")
                 lines += _text_rates(e.possible_rates(method), "    ")

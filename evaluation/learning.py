@@ -30,7 +30,7 @@ import numpy as np
 
 from analogy.constants import DEFAULTS
 from analogy.errors import AnalogyError
-from analogy.examples import OPERATIONS, Example
+from analogy.examples import OPERATIONS, Example, Operation
 from analogy.frames import half_sizes_to_canonical, to_canonical
 from analogy.scene import file_sha256
 from analogy.task import load_task, require_goal
@@ -38,8 +38,9 @@ from pipeline.knowledge import open_knowledge
 from pipeline.options import SolveOptions
 from pipeline.problem import load_problem
 from pipeline.solving import solve
-from pipeline.verifying import check_ops, confirmed_example, verify
+from pipeline.verifying import check_ops, confirmed_example, open_verifier, verify
 
+from .baselines import search_actions
 from .executors import ordered_map
 from .modes import Knowledge, example_matches
 from .suite import collect_suite
@@ -64,8 +65,10 @@ class Learned:
     example_id: int | None = None
 
 
-def learn_scene(path: str, knowledge: Knowledge, ops, budget: int, options: SolveOptions) -> tuple[Example | None, str]:
-    """(the example a scene teaches, or None, and why not): solve, verify and adapt one scene."""
+def learn_scene(path: str, knowledge: Knowledge, ops, budget: int, options: SolveOptions,
+                explore: bool = False) -> tuple[Example | None, str]:
+    """(the example a scene teaches, or None, and why not): solve, verify and adapt one scene; with
+    ``explore``, the operations the analogy could not do are tried with the search sweep."""
     try:
         task = load_task(path)
         require_goal(task)
@@ -76,9 +79,11 @@ def learn_scene(path: str, knowledge: Knowledge, ops, budget: int, options: Solv
             return None, "no knowledge to solve it with"
         solution = solve(problem, examples, options)
         verified = verify(problem, solution, ops=ops, budget=budget)
+        missing = [op for op in ops if verified.first_success.get(op) is None]
+        found = explored(problem, missing) if explore and missing else {}
     except AnalogyError as exc:
         return None, f"error: {exc}"
-    example = confirmed_example(verified)
+    example = confirmed_example(verified, found)
     if example is None:
         return None, "no operation reached the goal"
     meta = task.extra.get("meta") if isinstance(task.extra.get("meta"), dict) else {}
@@ -87,6 +92,31 @@ def learn_scene(path: str, knowledge: Knowledge, ops, budget: int, options: Solv
     index = f", index {meta['index']}" if isinstance(meta.get("index"), int) else ""
     detail = f"learned by analogy learn{f' on {family} seed {seed}{index}' if family else ''}; {example.origin_detail}"
     return dataclasses.replace(example, family=family, seed=seed, origin_detail=detail), ""
+
+
+def explored(problem, ops) -> dict:
+    """op -> (Operation, how it was found): the first success of the search sweep
+    (:func:`evaluation.baselines.search_actions`) for each of ``ops``, where it finds one.
+
+    Exploration for training scenes only: it costs up to 540 trials per operation, so a user's
+    ``solve --verify`` never runs it; what it finds is stored and transferred by analogy like any
+    other example.
+    """
+    found = {}
+    with open_verifier(problem) as verifier:
+        longest = verifier.actions.stroke_max_mm
+        for op in ops:
+            actions = search_actions(problem.scene, problem.target, op, longest)
+            for i, action in enumerate(actions, start=1):
+                params = verifier.actions if action.stroke_mm is None else dataclasses.replace(
+                    verifier.actions, stroke_mm=action.stroke_mm)
+                result = verifier.trial(op, action.point, action.vector, params)
+                if result.success:
+                    stroke = None if action.stroke_mm is None else float(result.stroke_mm)
+                    found[op] = (Operation(action.point, action.vector, stroke),
+                                 f"found by the search sweep (action {i} of {len(actions)})")
+                    break
+    return found
 
 
 def covered(new: Example, known) -> bool:
@@ -114,7 +144,8 @@ def _same(new: Example, old: Example, op: str) -> bool:
 
 
 def learn(suite, kb_path, ops=DEFAULTS.ops, budget: int = DEFAULTS.budget, workers: int = 1,
-          options: SolveOptions | None = None, progress=None, start_from=None, use_start: bool = True) -> list[Learned]:
+          options: SolveOptions | None = None, progress=None, start_from=None, use_start: bool = True,
+          explore: bool = False) -> list[Learned]:
     """Learn from every scene of ``suite`` into knowledge base file ``kb_path`` (see the module docstring).
 
     start_from : the knowledge base the scenes are solved with besides ``kb_path``'s own examples
@@ -140,7 +171,8 @@ def learn(suite, kb_path, ops=DEFAULTS.ops, budget: int = DEFAULTS.budget, worke
             else:
                 todo.append((path, sha))
         knowledge = Knowledge.of(snapshot)
-        work = functools.partial(learn_scene, knowledge=knowledge, ops=ops, budget=budget, options=options)
+        work = functools.partial(learn_scene, knowledge=knowledge, ops=ops, budget=budget, options=options,
+                                 explore=explore)
         known = list(snapshot)
         done = len(report)
         for (path, sha), (example, why) in zip(todo, ordered_map(work, [p for p, _ in todo], workers)):

@@ -175,13 +175,16 @@ class Evaluation:
 
     def possible_rates(self, method: str = "analogy", z: float = Z95) -> dict | None:
         """Per operation, the rates over the scenes where the ``search`` baseline reached the goal with it
-        (where the operation can work at all); None unless search ran."""
+        (where the operation can work at all), and ``any``: over the scenes where search reached the goal
+        with some operation (the scenes known to be feasible); None unless search ran."""
         if not self.verify or "search" not in self.baselines:
             return None
         out = {}
         for op in self.ops:
             possible = [s for s in self.scenes if s.results("search")[op].success_with_fallback]
             out[op] = _rates([s.results(method)[op] for s in possible], [s.error for s in possible], z)
+        feasible = [s for s in self.scenes if _any(s.results("search"), self.ops).success_with_fallback]
+        out["any"] = _rates([_any(s.results(method), self.ops) for s in feasible], [s.error for s in feasible], z)
         return out
 
     def families(self) -> list[str]:

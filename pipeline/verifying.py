@@ -398,18 +398,25 @@ def _simulated(trial: Trial):
     return s.surface_point, s.vector, None if s.stroke_mm is None else float(trial.result.stroke_mm)
 
 
-def confirmed_example(verified: VerifiedSolution) -> Example | None:
-    """A new example of the target holding each operation's first success, marked 'simulated'."""
+def confirmed_example(verified: VerifiedSolution, found: dict | None = None) -> Example | None:
+    """A new example of the target holding each operation's first success, marked 'simulated'.
+
+    found : op -> (Operation, how it was found) for operations that worked in other trials on the same
+            scene (``analogy learn --explore``: the search sweep), used where the analogy had no success
+    """
     successes = {op: t for op, t in verified.first_success.items() if t is not None}
-    if not successes:
+    extra = {op: f for op, f in (found or {}).items() if op not in successes}
+    if not successes and not extra:
         return None
     solution = verified.solution
     scene = solution.scene
     operations = {op: Operation(*_simulated(t)) for op, t in successes.items()}
+    operations.update({op: operation for op, (operation, _) in extra.items()})
+    operations = {op: operations[op] for op in OPERATIONS if op in operations}
     detail = "; ".join(
-        f"{op} from rank {t.candidate.rank} (example {t.candidate.example.id}, {t.candidate.example.scene}, "
-        f"rotation {t.candidate.rotation})" + (f", {t.adaptation.describe()}" if t.adapted else "")
-        for op, t in successes.items()
+        [f"{op} from rank {t.candidate.rank} (example {t.candidate.example.id}, {t.candidate.example.scene}, "
+         f"rotation {t.candidate.rotation})" + (f", {t.adaptation.describe()}" if t.adapted else "")
+         for op, t in successes.items()] + [f"{op} {how}" for op, (_, how) in extra.items()]
     )
     return example_of(
         scene, solution.target, solution.levels, solution.fractions, solution.contact_method, operations,

@@ -126,6 +126,17 @@ def test_any_counts_scenes_where_some_operation_worked(with_baselines):
     assert rates["any"]["with_fallback"].k == k and rates["any"]["with_fallback"].n == 2
 
 
+def test_possible_any_counts_over_the_scenes_search_found_feasible(with_baselines):
+    feasible = [s for s in with_baselines.scenes
+                if any(s.results("search")[op].success_with_fallback for op in with_baselines.ops)]
+    for method in ("analogy", "fixed", "search"):
+        rate = with_baselines.possible_rates(method)["any"]["with_fallback"]
+        assert rate.n == len(feasible)
+        assert rate.k == sum(any(s.results(method)[op].success_with_fallback for op in with_baselines.ops)
+                             for s in feasible)
+    assert with_baselines.possible_rates("search")["any"]["with_fallback"].k == len(feasible)
+
+
 def test_reports_show_the_baselines(with_baselines):
     table = text_table(with_baselines)
     assert "baseline fixed:" in table and "baseline random (budget 4):" in table and "where search reached" in table

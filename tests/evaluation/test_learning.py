@@ -95,3 +95,24 @@ def test_learn_command_reports_each_scene(capsys, tmp_path):
                          "--quiet")
     assert code == 0, err
     assert "(1 scenes)" in out.splitlines()[-1]
+
+
+def test_explore_learns_what_the_search_sweep_finds_where_the_analogy_fails(tmp_path):
+    # freezer-stack-1300-0057 (seed 1300: a development seed, never a reported figure): with two
+    # push trials the analogy does not free the box's bottom; the search sweep finds a push.
+    from analogy.generate.scenes import generate_scene, write_scene
+
+    write_scene(generate_scene("freezer-stack", 1300, 57), tmp_path)
+    plain = learn([tmp_path], tmp_path / "plain.db", ops=("push",), budget=2)
+    assert [r.status for r in plain] == ["nothing"]
+    explored = learn([tmp_path], tmp_path / "explored.db", ops=("push",), budget=2, explore=True)
+    assert [r.status for r in explored] == ["added"], explored
+    with open_knowledge(tmp_path / "explored.db") as base:
+        (example,) = base.examples()
+    assert "push found by the search sweep (action" in example.origin_detail
+    assert example.operations["push"] is not None and example.operations["pull"] is None
+    # what was learned works when simulated on its own scene
+    from pipeline import check_taught, load_problem
+
+    problem = load_problem(tmp_path / "freezer-stack-1300-0057.toml")
+    assert check_taught(problem, example).first_success["push"] is not None
