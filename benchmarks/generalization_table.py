@@ -1,0 +1,101 @@
+"""The README's tables over unseen generated scenes, from `analogy eval --json-file` results.
+
+Each argument is ``LABEL=FILE.json``: one row per file for the analogy, and
+one per baseline that ran in that file (same run, same scenes). Prints, as
+Markdown: any-operation and pull rates (top-1 and with fallback, 95 % Wilson
+intervals), trials and simulated seconds per scene; then the same any-operation
+rates over the scenes the search baseline found feasible (files where it ran);
+then any-operation with fallback per family; then, for files with timings,
+median and 95th percentile of a scene's wall time (solve and verify).
+
+    .venv/bin/python benchmarks/generalization_table.py "taught=taught.json" "shipped=shipped.json"
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from evaluation.stats import rate_of  # noqa: E402
+
+OPS = ("push", "pull", "spatula")
+
+
+def _results(scene: dict, method: str) -> dict:
+    return {op: scene[op] for op in OPS if op in scene} if method == "analogy" else scene["baselines"][method]
+
+
+def _cell(k: int, n: int) -> str:
+    r = rate_of(k, n)
+    return f"{k}/{n} {100 * k / n:.0f}% [{100 * r.lo:.0f}-{100 * r.hi:.0f}%]" if n else "-"
+
+
+def _any(results: dict, key: str) -> bool:
+    return any(r[key] is True for r in results.values())
+
+
+def _row(label: str, scenes: list, method: str) -> str:
+    res = [_results(s, method) for s in scenes]
+    n = len(scenes)
+    cells = [
+        _cell(sum(_any(r, "top1_success") for r in res), n),
+        _cell(sum(_any(r, "success_with_fallback") for r in res), n),
+        _cell(sum(r["pull"]["top1_success"] is True for r in res if "pull" in r), n),
+        _cell(sum(r["pull"]["success_with_fallback"] is True for r in res if "pull" in r), n),
+        f"{np.mean([sum(o['trials'] or 0 for o in r.values()) for r in res]):.1f}",
+        f"{np.mean([sum(o.get('seconds') or 0.0 for o in r.values()) for r in res]):.2f}",
+    ]
+    return f"| {label} | " + " | ".join(cells) + " |"
+
+
+def main(argv: list[str]) -> int:
+    runs = []
+    for arg in argv:
+        label, _, path = arg.partition("=")
+        runs.append((label, json.loads(Path(path).read_text())))
+    print("| method | any operation, top-1 | any operation, with fallback | pull top-1 | pull with fallback "
+          "| trials per scene | simulated seconds per scene |")
+    print("|---|---|---|---|---|---|---|")
+    for label, data in runs:
+        print(_row(label, data["scenes"], "analogy"))
+        for name in data.get("baselines", {}):
+            print(_row(f"baseline {name}" + (f" (budget {data['settings']['budget']})" if name == "random" else ""),
+                       data["scenes"], name))
+    for label, data in runs:
+        if "search" not in data.get("baselines", {}):
+            continue
+        feasible = [s for s in data["scenes"] if _any(_results(s, "search"), "success_with_fallback")]
+        print(f"\nOver the {len(feasible)} of {len(data['scenes'])} scenes where search reached the goal "
+              f"with some operation ({label}):\n")
+        print("| method | any operation, top-1 | any operation, with fallback |\n|---|---|---|")
+        for method in ("analogy", *data["baselines"]):
+            res = [_results(s, method) for s in feasible]
+            print(f"| {label if method == 'analogy' else 'baseline ' + method} | "
+                  f"{_cell(sum(_any(r, 'top1_success') for r in res), len(res))} | "
+                  f"{_cell(sum(_any(r, 'success_with_fallback') for r in res), len(res))} |")
+    families = sorted({s["family"] for _, d in runs for s in d["scenes"] if s.get("family")})
+    columns = [(label, "analogy", d) for label, d in runs] + [
+        (f"{name} ({label})", name, d) for label, d in runs[:1] for name in d.get("baselines", {})]
+    print("\n| family | " + " | ".join(c[0] for c in columns) + " |")
+    print("|---|" + "---|" * len(columns))
+    for family in families:
+        cells = []
+        for _, method, data in columns:
+            scenes = [s for s in data["scenes"] if s.get("family") == family]
+            cells.append(f"{sum(_any(_results(s, method), 'success_with_fallback') for s in scenes)}/{len(scenes)}")
+        print(f"| {family} | " + " | ".join(cells) + " |")
+    for label, data in runs:
+        seconds = [s["seconds"] for s in data["scenes"] if "seconds" in s]
+        if seconds:
+            print(f"\n{label}: wall time per scene (solve + verify, one worker) median {np.median(seconds):.2f} s, "
+                  f"p95 {np.percentile(seconds, 95):.2f} s, max {max(seconds):.2f} s over {len(seconds)} scenes")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
