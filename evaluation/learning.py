@@ -43,6 +43,7 @@ from pipeline.verifying import check_ops, confirmed_example, open_verifier, veri
 from .baselines import search_actions
 from .executors import ordered_map
 from .modes import Knowledge, example_matches
+from .scenejob import first_success
 from .suite import collect_suite
 
 #: Two taught points are the same action when they differ by less than this share of each half size.
@@ -107,15 +108,12 @@ def explored(problem, ops) -> dict:
         longest = verifier.actions.stroke_max_mm
         for op in ops:
             actions = search_actions(problem.scene, problem.target, op, longest)
-            for i, action in enumerate(actions, start=1):
-                params = verifier.actions if action.stroke_mm is None else dataclasses.replace(
-                    verifier.actions, stroke_mm=action.stroke_mm)
-                result = verifier.trial(op, action.point, action.vector, params)
-                if result.success:
-                    stroke = None if action.stroke_mm is None else float(result.stroke_mm)
-                    found[op] = (Operation(action.point, action.vector, stroke),
-                                 f"found by the search sweep (action {i} of {len(actions)})")
-                    break
+            i, result, _ = first_success(verifier, actions)
+            if i is not None:
+                action = actions[i - 1]
+                stroke = None if action.stroke_mm is None else float(result.stroke_mm)
+                found[op] = (Operation(action.point, action.vector, stroke),
+                             f"found by the search sweep (action {i} of {len(actions)})")
     return found
 
 

@@ -154,8 +154,9 @@ def _empty_ops(settings: Settings) -> dict:
     return {op: OpResult(top1_success=flag, success_with_fallback=flag) for op in settings.ops}
 
 
-def run_actions(verifier, actions) -> OpResult:
-    """Simulate ``actions`` (evaluation.baselines.Action) in order until one succeeds; its OpResult."""
+def first_success(verifier, actions) -> tuple[int | None, object, float]:
+    """Simulate ``actions`` (evaluation.baselines.Action) in order until one succeeds:
+    (its 1-based index or None, its TrialResult or None, wall seconds of the trials run)."""
     seconds = 0.0
     for i, action in enumerate(actions, start=1):
         params = verifier.actions if action.stroke_mm is None else dataclasses.replace(
@@ -164,8 +165,16 @@ def run_actions(verifier, actions) -> OpResult:
         result = verifier.trial(action.op, action.point, action.vector, params)
         seconds += result.wall_s
         if result.success:
-            return OpResult(top1_success=i == 1, success_with_fallback=True, rank=i, trials=i, seconds=seconds,
-                            candidates=len(actions))
+            return i, result, seconds
+    return None, None, seconds
+
+
+def run_actions(verifier, actions) -> OpResult:
+    """Simulate ``actions`` in order until one succeeds (:func:`first_success`); its OpResult."""
+    i, _, seconds = first_success(verifier, actions)
+    if i is not None:
+        return OpResult(top1_success=i == 1, success_with_fallback=True, rank=i, trials=i, seconds=seconds,
+                        candidates=len(actions))
     return OpResult(top1_success=False, success_with_fallback=False, trials=len(actions), seconds=seconds,
                     candidates=len(actions))
 

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Rebuild knowledge/learned/seed-1000.toml: what `analogy learn` makes of 60 generated training scenes
 # (all six families, training seed 1000: never used for a reported test figure), solved with the
-# taught examples only (knowledge/examples/*.toml). Run from anywhere; takes a few minutes on 2 cores.
+# taught examples only (knowledge/examples/*.toml); where the analogy fails an operation, the search
+# sweep explores it (--explore). Run from anywhere; takes about 30 minutes on 2 cores.
 #   bash knowledge/learned/reproduce.sh [ANALOGY]      (ANALOGY: the analogy command, default "analogy")
 set -euo pipefail
 HERE="$(cd "$(dirname "$0")" && pwd)"
@@ -11,6 +12,6 @@ trap 'rm -rf "$WORK"' EXIT
 cd "$WORK"   # relative paths: the scene paths stored in the examples do not depend on where this runs
 for f in "$HERE"/../examples/*.toml; do "$ANALOGY" kb import "$f" --kb taught.db > /dev/null; done
 "$ANALOGY" generate all train --count 60 --seed 1000 --quiet > /dev/null
-"$ANALOGY" learn train --kb learned.db --from taught.db --quiet > learn.txt
+"$ANALOGY" learn train --kb learned.db --from taught.db --explore --workers 2 --quiet > learn.txt
 tail -1 learn.txt
 "$ANALOGY" kb export "$HERE/seed-1000.toml" --kb learned.db
