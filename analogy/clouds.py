@@ -38,7 +38,18 @@ Each object becomes a closed convex mesh (:func:`cloud_mesh`):
    on (weights: squared cosines to the face normals). Noise-free samples
    give gaps of 0.
 3. The mesh is the intersection of those half-spaces (by duality: the hull
-   of the planes' dual points, :func:`analogy.hull.hull_3d`).
+   of the planes' dual points, :func:`analogy.hull.hull_3d`), unless the cloud
+   is one of two primitives, told from the noise it shows (its flattest face's
+   depths' standard deviation, sigma, which :func:`reconstruct` also returns):
+   a **box** when ``TOL.cloud_box_quantile`` of its points lie within
+   ``TOL.cloud_box_sigmas`` sigma of the noise-free box's faces: then its mesh
+   is those six planes (the supports along directions between two faces come
+   from the few points near an edge and cut chamfers of a few mm, which a thin
+   slice tips on); a **cylinder** about one of the box's axes when the circle
+   fitted to the side points explains them to ``TOL.cloud_cylinder_sigmas``
+   sigma: then every support is the fitted cylinder's, so its footprint is
+   round whatever the noise (a noisy polygon gave a can a direction of its own
+   and turned its goal faces).
 
 A **concave** object (an L-shaped bracket, a shelf with sides) would be
 filled by its hull. Give its convex parts as separate clouds named
@@ -159,7 +170,7 @@ def _objects(clouds, up: str) -> list[SceneObject]:
         grouped.setdefault(base, []).append((file, name, points))
     objects = []
     for base, parts in grouped.items():
-        vertices, faces = [], []
+        vertices, faces, noise = [], [], []
         for file, name, points in parts:
             where = f"object {name!r}"
             if len(points) < TOL.cloud_min_points:
@@ -168,12 +179,14 @@ def _objects(clouds, up: str) -> list[SceneObject]:
             if not finite.all():
                 raise SceneFileError(file, f"{where} has {int((~finite).sum())} points with NaN or infinite coordinates")
             try:
-                v, f = cloud_mesh(points, up)
+                v, f, sigma = reconstruct(points, up)
             except BadValueError as exc:
                 raise SceneFileError(file, f"{where}: {exc}") from None
             faces.append(f + sum(len(x) for x in vertices))
             vertices.append(v)
-        objects.append(SceneObject(name=base, vertices=np.concatenate(vertices), faces=np.concatenate(faces)))
+            noise.append(0.0 if sigma is None else sigma)
+        objects.append(SceneObject(name=base, vertices=np.concatenate(vertices), faces=np.concatenate(faces),
+                                   noise=max(noise)))
     return objects
 
 
@@ -369,9 +382,17 @@ def _polytope(directions: np.ndarray, supports: np.ndarray, inside: np.ndarray) 
 def cloud_mesh(points, up: str = "y") -> tuple[np.ndarray, np.ndarray]:
     """(vertices, faces) of the closed convex mesh reconstructed from one object's cloud (n, 3).
 
-    See the module docstring for the three steps. Raises BadValueError when
+    See the module docstring for the steps. Raises BadValueError when
     the points span no volume.
     """
+    vertices, faces, _ = reconstruct(points, up)
+    return vertices, faces
+
+
+def reconstruct(points, up: str = "y") -> tuple[np.ndarray, np.ndarray, float | None]:
+    """(vertices, faces, noise) of one object's cloud: :func:`cloud_mesh`'s mesh and the noise it
+    measured (the standard deviation of its flattest face's depths, scene units; None when no face
+    had ``TOL.cloud_spread_points`` points to measure it on)."""
     pts = np.asarray(points, dtype=np.float64)
     if len(pts) > TOL.cloud_max_points:  # a fixed, evenly spread subset keeps the cost bounded
         pts = pts[np.linspace(0, len(pts) - 1, TOL.cloud_max_points).astype(np.int64)]
@@ -395,7 +416,72 @@ def cloud_mesh(points, up: str = "y") -> tuple[np.ndarray, np.ndarray]:
         gaps[curved] = gaps[~curved].min()
     weights = np.maximum(all_dirs @ normals.T, 0.0) ** 2  # (k, 6), rows sum to 1
     erosion = np.minimum(weights @ gaps, TOL.cloud_max_erosion * float(box.half_size.min()))
-    return _polytope(all_dirs, supports - erosion, box.center)
+    eroded = supports - erosion
+    sigma = float(spread.min())  # the flattest face's noise (standard deviation), scene units
+    if not np.isfinite(sigma):
+        return (*_polytope(all_dirs, eroded, box.center), None)
+    faces = eroded[-6:]  # where the noise-free box's faces are (+x, +y, +z, -x, -y, -z local)
+    if _box_like(pts, box, faces, sigma):
+        return (*_polytope(normals, faces, box.center), sigma)
+    cylinder = _cylinder(pts, box, faces, sigma)
+    if cylinder is not None:
+        return (*_polytope(all_dirs, _cylinder_supports(all_dirs @ box.axes, faces, *cylinder), box.center), sigma)
+    return (*_polytope(all_dirs, eroded, box.center), sigma)
+
+
+def _face_depths(local: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """(n,) depth of each local point under the nearest face of the box ``faces`` (+x, +y, +z, -x, -y, -z
+    supports): positive inside, negative outside."""
+    return np.min(np.c_[faces[:3] - local, faces[3:] + local], axis=1)
+
+
+def _box_like(points, box: OrientedBox, faces: np.ndarray, sigma: float) -> bool:
+    """True when ``TOL.cloud_box_quantile`` of the points lie within ``TOL.cloud_box_sigmas`` noise
+    standard deviations (``sigma``, scene units) of the box's faces: the cloud is that box."""
+    depth = np.abs(_face_depths(box.to_local(points), faces))
+    floor = 1e-9 * float(np.abs(faces).max())  # a noise-free scan: rounding only
+    return float(np.quantile(depth, TOL.cloud_box_quantile)) <= TOL.cloud_box_sigmas * max(sigma, floor)
+
+
+def _cylinder(points, box: OrientedBox, faces: np.ndarray, sigma: float):
+    """(axis k, centre (2,) in the local plane of the other two axes, radius) of the cylinder about a box
+    axis whose fitted circle explains the side points best (their radial spread under
+    ``TOL.cloud_cylinder_sigmas`` sigma), or None.
+
+    The side points of axis k are those farther than ``TOL.cloud_box_sigmas`` sigma from both caps; the
+    circle is the algebraic (Kasa) least-squares fit, whose radius under isotropic noise is too large by
+    about sigma^2 / 2r (0.01 mm for a 36 mm can under 1 mm noise).
+    """
+    local = box.to_local(points)
+    best = None
+    for k in range(3):
+        i, j = [a for a in range(3) if a != k]
+        away = TOL.cloud_box_sigmas * sigma
+        side = (faces[k] - local[:, k] > away) & (faces[k + 3] + local[:, k] > away)
+        if side.sum() < TOL.cloud_spread_points:
+            continue
+        u, v = local[side, i], local[side, j]
+        design = np.c_[u, v, np.ones_like(u)]
+        (a, b, c), *_ = np.linalg.lstsq(design, u * u + v * v, rcond=None)
+        centre = np.array([a / 2.0, b / 2.0])
+        r2 = c + centre @ centre
+        if not r2 > 0:
+            continue
+        radius = float(np.sqrt(r2))
+        residual = np.hypot(u - centre[0], v - centre[1]) - radius
+        spread = 1.4826 * float(np.median(np.abs(residual - np.median(residual))))
+        if spread <= TOL.cloud_cylinder_sigmas * sigma and (best is None or spread < best[0]):
+            best = (spread, k, centre, radius)
+    return None if best is None else best[1:]
+
+
+def _cylinder_supports(local_dirs: np.ndarray, faces: np.ndarray, k: int, centre: np.ndarray, radius: float) -> np.ndarray:
+    """(m,) supports along directions (m, 3, local frame) of the cylinder about local axis ``k`` through
+    ``centre`` (the other two axes' coordinates) with ``radius``, between the caps of ``faces``."""
+    i, j = [a for a in range(3) if a != k]
+    c = local_dirs
+    caps = np.where(c[:, k] >= 0.0, c[:, k] * faces[k], -c[:, k] * faces[k + 3])
+    return c[:, i] * centre[0] + c[:, j] * centre[1] + radius * np.hypot(c[:, i], c[:, j]) + caps
 
 
 def _rings(axes: np.ndarray, count: int) -> np.ndarray:

@@ -116,6 +116,20 @@ class Tolerances:
                         a median absolute deviation too rough to tell a curve from noise).
     cloud_max_erosion   the noise taken off a hull is at most this fraction of its smallest half
                         size, noise included (a cloud thinner than its noise keeps a solid).
+    cloud_box_quantile  a cloud is a box when this share of its points (unitless) lies ...
+    cloud_box_sigmas    ... within this many noise standard deviations of the noise-free box's faces
+                        (its depth to the nearest face): a Gaussian face puts 95 % within 1.96
+                        sigma, a box's scans 2.1 to 2.3 (1 mm noise, 3 mm spacing), a can's 8 to 11
+                        (its side runs 0.29 r inside its box's corners). A box is then its six face
+                        planes: the extreme points along directions between faces are sparse near
+                        an edge, and their supports cut 2 to 6 mm chamfers (a 16 mm slice's bottom
+                        face 4 mm wide, on which it tips).
+    cloud_cylinder_sigmas  a cloud that is no box is a cylinder about one of its box's axes when the
+                        side points' distances to the circle fitted to them spread (1.4826 median
+                        absolute deviations) less than this many noise standard deviations: a can
+                        under 1 mm noise 1.0 to 1.2, a square's best circle 0.07 r (2.5 mm at r = 36
+                        mm). A cylinder is its fitted circle's tangent planes and its caps, so its
+                        footprint is round (TOL.box_round) whatever the noise.
     box_support_mm      a round object (a can) stands on an object whose top is within this of its
                         bottom (mm), and takes that object's turn about up: built and generated
                         scenes touch exactly, exported ones to 1e-4 mm.
@@ -162,6 +176,9 @@ class Tolerances:
     cloud_curved: float = 1.8
     cloud_spread_points: int = 80
     cloud_max_erosion: float = 0.8
+    cloud_box_quantile: float = 0.95
+    cloud_box_sigmas: float = 3.5
+    cloud_cylinder_sigmas: float = 1.6
     box_normal_group: float = 1e-6
 
 

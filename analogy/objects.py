@@ -17,6 +17,8 @@ class SceneObject:
     faces    : (m, 3) int64, indices into ``vertices``, counter-clockwise seen from outside
     color    : (r, g, b) in [0, 1] from the MTL ``Kd``, or None
     line     : line of the file where the object starts (None for non-OBJ formats)
+    noise    : standard deviation of the measurement noise of the point cloud the mesh was
+               reconstructed from (scene units, :mod:`analogy.clouds`); None for a modelled mesh
     """
 
     name: str
@@ -25,6 +27,7 @@ class SceneObject:
     color: tuple[float, float, float] | None = None
     material: str | None = None
     line: int | None = None
+    noise: float | None = None
 
     @property
     def box(self) -> Box:

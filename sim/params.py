@@ -113,6 +113,16 @@ class PhysicsParams:
     settle_rate_fraction  ... 5e-3 (5 mm/s in a scene a metre across): an object creeping at
                        that rate moves ~6 mm over a whole trial (~1.3 s), under the goal
                        check's 10 mm clearance; a sliding or tipping object is far faster.
+    refine_sigmas      a reconstructed scene (objects from point clouds, each with its measured
+                       noise sigma: SceneObject.noise) is a measurement, not a placement: before
+                       settling, an overlap of two of its objects no deeper than this many sigma
+                       is taken apart along the least-penetration direction, and an object within
+                       this many sigma above what it rests on is set down onto it; each of its
+                       objects may then drift up to this many sigma while settling (or the pile
+                       allowance, if larger), the settled poses being the start (physics-based
+                       scene refinement). 3: a Gaussian surface's points lie within 3 sigma. A
+                       turn (settle_deg), motion that has not died out, or a deeper overlap or
+                       higher gap is still refused.
     solver             "dantzig": Bullet's MLCP solver with the Dantzig LCP method, exact per
                        contact island, with ``solver_cfm`` as regularisation: a ten-box stack
                        comes to rest (its top at 0.4 mm/s after 1 s), where "pgs" (sequential
@@ -138,6 +148,7 @@ class PhysicsParams:
     settle_deg: float = 0.5
     settle_window_s: float = 0.25
     settle_rate_fraction: float = 5e-3
+    refine_sigmas: float = 3.0
     solver: str = "dantzig"
     solver_cfm: float = 1e-6
     objects: tuple = ()
@@ -151,7 +162,7 @@ class PhysicsParams:
 
     def validate(self) -> str | None:
         """A message saying what is wrong, or None."""
-        for name in ("density", "time_step_s", "margin_mm", "settle_fraction", "settle_deg"):
+        for name in ("density", "time_step_s", "margin_mm", "settle_fraction", "settle_deg", "refine_sigmas"):
             if not getattr(self, name) > 0:
                 return f"{name} must be > 0, got {getattr(self, name)!r}"
         for name in ("friction", "rolling_friction", "spinning_friction", "restitution", "settle_s"):

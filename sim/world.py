@@ -24,6 +24,15 @@ principal axes. :meth:`World.pose` converts back: the rigid motion
 (R, t) taking the object's vertices *as written in the scene file* to where they
 are now, ``v' = R v + t`` in scene units and the scene frame.
 
+A scene reconstructed from point clouds (objects with a measured ``noise``,
+:mod:`analogy.clouds`) is a measurement: before settling it is refined
+(:meth:`World._refine`): overlaps of its objects no deeper than
+``refine_sigmas`` x their noise are taken apart along the least-penetration
+direction and objects that far above their support are set down onto it; its
+objects may then drift up to that bound while settling, and the settled
+poses are the start of every trial (``refined``: name -> mm moved before
+settling).
+
 Building settles the scene (``settle_s``) and checks that it is at rest: the
 motion died out (over the last ``settle_window_s`` every object's drift rate
 and final speed under ``settle_rate_fraction`` x the scene's diagonal per
@@ -147,6 +156,7 @@ class World:
     Attributes: ``bodies`` (tuple of Body, file order), ``target`` (Body or
     None), ``drift`` (name -> (mm, deg) moved while settling, dynamic objects),
     ``rest`` (name -> Rest: support depth, final drift rate and speed, why not at rest),
+    ``refined`` (name -> mm a reconstructed object was moved before settling, see :meth:`_refine`),
     ``build_s`` (wall seconds to build and settle), ``scale`` (metres per scene
     unit), ``up`` (3,) scene up axis.
     """
@@ -172,6 +182,7 @@ class World:
             self._by_name = {b.name: b for b in self.bodies}
             self._by_uid = {b.uid: b for b in self.bodies}
             self.target = self._by_name.get(task.target) if task.target else None
+            self.refined = self._refine()
             self.drift, self.rest = self._settle()
             tol = (self.settle_tolerance_mm, self.physics.settle_deg)
             unstable = {n: self.drift[n] for n, r in self.rest.items() if r.why}
@@ -373,6 +384,74 @@ class World:
             p.removeBody(probe, physicsClientId=c)
         return self._link_margin_m
 
+    def noise_m(self, body: Body) -> float | None:
+        """The measured noise (m, one standard deviation) of a reconstructed object, None for a modelled one."""
+        return None if body.obj.noise is None else float(body.obj.noise) * self.scale
+
+    def _refine(self) -> dict:
+        """Physics-based scene refinement of the reconstructed objects (``SceneObject.noise`` set), before
+        settling: name -> (mm) how far each was moved. See ``PhysicsParams.refine_sigmas``.
+
+        Overlaps first (a few rounds, every pair with a reconstructed dynamic object): a pair that
+        interpenetrates by at most ``refine_sigmas`` x the larger noise of the two is taken apart along
+        Bullet's contact normal (the least-penetration direction): a resting contact (normal within 60
+        degrees of up) by moving the upper object, a side contact by moving both dynamic objects half
+        way. Then, from the lowest up, an object whose support (anything under it, normal within 60
+        degrees of up) is at most that far below is set down onto it; then overlaps again. Deeper
+        overlaps and higher gaps are left to the at-rest check (a real overlap, a floating object).
+        """
+        reach = {b.name: self.physics.refine_sigmas * self.noise_m(b) for b in self.bodies
+                 if not b.static and self.noise_m(b)}
+        if not reach:
+            return {}
+        start = {b.name: self._position(b) for b in self.bodies if b.name in reach}
+        self._separate(reach)
+        for b in sorted((b for b in self.bodies if b.name in reach), key=lambda b: (self.lowest(b), b.name)):
+            gaps = [pt[8] for o in self.bodies if o is not b
+                    for pt in p.getClosestPoints(b.uid, o.uid, reach[b.name], physicsClientId=self.client)
+                    if float(np.dot(pt[7], self.up)) > SUPPORT_COS]
+            if gaps and min(gaps) > 0.0:
+                self._shift(b, -min(gaps) * self.up)
+        self._separate(reach)
+        return {n: round(float(np.linalg.norm(self._position(self._by_name[n]) - x)) * MM_PER_M, 6)
+                for n, x in start.items()}
+
+    def _separate(self, reach: dict, rounds: int = 8) -> None:
+        """Take apart the shallow overlaps of reconstructed objects (see :meth:`_refine`)."""
+        c = self.client
+        pairs = [(a, b) for i, a in enumerate(self.bodies) for b in self.bodies[i + 1:]
+                 if (a.name in reach or b.name in reach) and not (a.static and b.static)]
+        for _ in range(rounds):
+            moves = {}
+            for a, b in pairs:
+                points = p.getClosestPoints(a.uid, b.uid, 0.0, physicsClientId=c)
+                if not points:
+                    continue
+                deepest = min(points, key=lambda pt: pt[8])
+                depth = -float(deepest[8])
+                if depth <= 0.0 or depth > max(reach.get(a.name, 0.0), reach.get(b.name, 0.0)):
+                    continue
+                normal = np.asarray(deepest[7], dtype=np.float64)  # on b, pointing at a
+                if abs(float(normal @ self.up)) > SUPPORT_COS and not (a if normal @ self.up > 0 else b).static:
+                    movers = [(a, 1.0)] if normal @ self.up > 0 else [(b, -1.0)]  # the upper one
+                else:
+                    movers = [(x, sign) for x, sign in ((a, 1.0), (b, -1.0)) if not x.static]
+                for body, sign in movers:
+                    moves.setdefault(body.name, [body, np.zeros(3)])[1] += sign * normal * depth / len(movers)
+            if not moves:
+                break
+            for body, shift in moves.values():
+                self._shift(body, shift)
+
+    def _position(self, body: Body) -> np.ndarray:
+        return np.asarray(p.getBasePositionAndOrientation(body.uid, physicsClientId=self.client)[0], dtype=np.float64)
+
+    def _shift(self, body: Body, shift_m: np.ndarray) -> None:
+        """Move a body by ``shift_m`` (3,) metres, keeping its orientation."""
+        position, orientation = p.getBasePositionAndOrientation(body.uid, physicsClientId=self.client)
+        p.resetBasePositionAndOrientation(body.uid, (np.asarray(position) + shift_m).tolist(), orientation,
+                                          physicsClientId=self.client)
+
     def _settle(self) -> tuple[dict, dict]:
         """Settle; (drift: name -> (mm, deg) since the file, rest: name -> Rest), dynamic objects."""
         dt = self.physics.time_step_s
@@ -389,16 +468,22 @@ class World:
             now = np.asarray(p.getBasePositionAndOrientation(b.uid, physicsClientId=self.client)[0])
             rate = float(np.linalg.norm(now - before[b.name])) / (window * dt) * MM_PER_M
             speed = float(np.linalg.norm(p.getBaseVelocity(b.uid, physicsClientId=self.client)[0])) * MM_PER_M
-            rest[b.name] = self._rest(drift[b.name], depth.get(b.name, 1), rate, speed)
+            rest[b.name] = self._rest(drift[b.name], depth.get(b.name, 1), rate, speed, self.noise_m(b))
         return drift, rest
 
-    def _rest(self, drift: tuple, depth: int, rate: float, speed: float) -> "Rest":
-        """Whether one object is at rest after settling (see the module), and why not."""
+    def _rest(self, drift: tuple, depth: int, rate: float, speed: float, noise_m: float | None = None) -> "Rest":
+        """Whether one object is at rest after settling (see the module), and why not; ``noise_m``: the
+        measured noise of a reconstructed object (its drift may reach ``refine_sigmas`` x that)."""
         allowed = self.settle_tolerance_mm * depth
+        measured = self.physics.refine_sigmas * noise_m * MM_PER_M if noise_m else 0.0
         limit = self.settle_rate_mm_s
         why = []
-        if drift[0] > allowed:
-            why.append(f"drifted {drift[0]:.2f} mm (allowed {allowed:.2f} mm at support depth {depth})")
+        if drift[0] > max(allowed, measured):
+            if measured > allowed:
+                why.append(f"drifted {drift[0]:.2f} mm (allowed {measured:.2f} mm: {self.physics.refine_sigmas:g} x "
+                           f"its scan's noise {noise_m * MM_PER_M:.2f} mm)")
+            else:
+                why.append(f"drifted {drift[0]:.2f} mm (allowed {allowed:.2f} mm at support depth {depth})")
         if drift[1] > self.physics.settle_deg:
             why.append(f"turned {drift[1]:.2f} deg (allowed {self.physics.settle_deg:g} deg)")
         if max(rate, speed) > limit:

@@ -158,12 +158,12 @@ def test_inspect_and_solve_take_a_cloud_through_a_task_file(tmp_path, capsys):
 
 #: Shipped scenes scanned with 1 mm noise, 20 % of the hidden side missing. Left out: the scenes where
 #: even the meshes get no verified suggestion from the other scenes' knowledge under the honest physics
-#: (box-corner-2, box-corner-3, pizza-boxes-freezer-2: README, Table 5.1), and the two bread scenes,
-#: whose reconstructed slices (standing or lying side by side in a bin) the at-rest check refuses.
-#: Also failing as clouds, not as meshes (issue 12 stays open for them): cans-shelf-2 (a reconstructed
-#: can turns 1.6 degrees while settling: not at rest) and pizza-boxes-freezer (no operation works on
-#: the reconstructed boxes; the meshes' pull succeeds at rank 7).
-NOISY = ["books-shelf-2", "books-shelf", "box-corner", "boxes-shelf", "boxes-shelf-2", "cans-shelf"]
+#: (box-corner-2, box-corner-3, pizza-boxes-freezer-2: README, Table 5.1). Also failing as a cloud,
+#: not as meshes (issue 12 stays open for it): pizza-boxes-freezer (no operation works on the
+#: reconstructed boxes; the meshes' pull succeeds at rank 7). The bread scenes and cans-shelf-2 pass
+#: since boxes are reconstructed as their six planes, cans as cylinders, and the world refines a scan.
+NOISY = ["books-shelf-2", "books-shelf", "box-corner", "boxes-shelf", "boxes-shelf-2", "bread", "bread-2",
+         "cans-shelf", "cans-shelf-2"]
 
 
 @pytest.mark.parametrize("name", NOISY)
@@ -178,3 +178,42 @@ def test_a_noisy_scan_of_a_shipped_scene_still_gets_a_verified_suggestion(tmp_pa
     solution = pipeline.solve(problem, others)
     verified = pipeline.verify(problem, solution)
     assert verified.any_success, [(t.candidate.rank, t.op, t.result.reason) for t in verified.trials]
+
+
+def _cylinder_points(radius, height, n=6000, seed=0):
+    """Points on a can standing on y = 0 about the y axis (side and caps by area), roughly uniform."""
+    rng = np.random.default_rng(seed)
+    side = 2 * np.pi * radius * height
+    cap = np.pi * radius**2
+    k = rng.choice(3, size=n, p=np.array([side, cap, cap]) / (side + 2 * cap))
+    t = rng.uniform(0, 2 * np.pi, n)
+    r = np.where(k == 0, radius, radius * np.sqrt(rng.random(n)))
+    y = np.where(k == 0, rng.uniform(0, height, n), np.where(k == 1, height, 0.0))
+    return np.c_[r * np.cos(t), y, r * np.sin(t)]
+
+
+def test_a_noisy_box_comes_back_as_its_six_planes_with_sharp_edges_and_its_noise():
+    from analogy.clouds import reconstruct
+
+    rng = np.random.default_rng(3)
+    points = _box_points([0, 0, 0], [16, 90, 100], n=2500) + rng.normal(0, 1.0, size=(2500, 3))
+    vertices, faces, noise = reconstruct(points)
+    # the polytope of 240 support directions cut 2-6 mm chamfers: a 16 mm slice stood on a 4 mm strip and tipped
+    assert len(vertices) == 8 and len(faces) == 12
+    bottom = vertices[vertices[:, 1] < vertices[:, 1].min() + 0.5]
+    assert np.ptp(bottom[:, 0]) == pytest.approx(16.0, abs=1.0) and np.ptp(bottom[:, 2]) == pytest.approx(100.0, abs=1.0)
+    assert noise == pytest.approx(1.0, rel=0.2)
+
+
+def test_a_noisy_can_comes_back_round_about_its_axis():
+    from analogy.clouds import reconstruct
+    from analogy.oriented import oriented_box
+
+    rng = np.random.default_rng(4)
+    for seed in range(3):
+        points = _cylinder_points(36.5, 120.0, seed=seed) + rng.normal(0, 1.0, size=(6000, 3))
+        vertices, faces, _ = reconstruct(points)
+        box = oriented_box(vertices, "y", faces)
+        assert box.round and box.aligned  # noise no longer gives the can a direction of its own (a goal face)
+        radius = np.hypot(vertices[:, 0], vertices[:, 2])
+        assert radius.min() == pytest.approx(36.5, abs=0.5) and radius.max() < 36.5 * 1.01 + 0.5
