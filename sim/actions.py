@@ -62,7 +62,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from analogy.boxes import extent_along
 from analogy.examples import OPERATIONS
 from analogy.errors import BadValueError
 from analogy.formatting import vector_text
@@ -206,7 +205,7 @@ def plan(world: World, op: str, point: np.ndarray, vector: np.ndarray, params: A
     inside = _inside_other(world, point, params.overlap_mm / mm)
     if inside:
         return inside
-    extent_mm = extent_along(target.half_size, direction) * mm
+    extent_mm = world.extent_mm(target, direction)
     stroke_mm = params.stroke_for(extent_mm, op)
     if op == "push":
         return _plan_push(world, point, direction, stroke_mm, params)
@@ -364,7 +363,7 @@ def blade_vertices(length_m: float, width_m: float, params: ActionParams) -> np.
 
 def _plan_spatula(world, point, direction, stroke_mm, params: ActionParams) -> Plan | str:
     frame = geometry.frame_from_direction(direction, world.up)  # columns: forward, normal, across
-    across_mm = extent_along(world.target.half_size, frame[:, 2]) * world.scale * MM_PER_M
+    across_mm = world.extent_mm(world.target, frame[:, 2])
     width_mm = params.blade_width_mm or min(max(BLADE_WIDTH_FRACTION * across_mm, BLADE_WIDTH_MIN_MM), BLADE_WIDTH_MAX_MM)
     length_mm = params.blade_length_mm or stroke_mm + BLADE_EXTRA_LENGTH_MM
     local = blade_vertices(length_mm * M_PER_MM, width_mm * M_PER_MM, params)

@@ -55,7 +55,9 @@ from pathlib import Path
 
 import numpy as np
 
+from analogy.boxes import extent_along
 from analogy.frames import FACE_INDEX, UNITS, scene_normals
+from analogy.oriented import OrientedBox, scene_box
 from analogy.errors import TaskFileError
 from analogy.scene import Scene, SceneObject
 from analogy.task import Task, check_task
@@ -526,6 +528,24 @@ class World:
     def body_of_uid(self, uid: int) -> Body | None:
         """The Body with pybullet id ``uid``, or None (an effector, nothing)."""
         return self._by_uid.get(uid)
+
+    def box(self, body: Body) -> OrientedBox:
+        """The object's box at the file pose as the analysis and the goal check use it (its oriented box,
+        :func:`analogy.oriented.scene_box`; the AABB for an axis-aligned object), scene units."""
+        cache = self.__dict__.setdefault("_boxes", {})
+        if body.name not in cache:
+            cache[body.name] = scene_box(self.scene, body.name)
+        return cache[body.name]
+
+    def extent_mm(self, body: Body, direction) -> float:
+        """Full width (mm) of the object's :meth:`box` along ``direction`` (3,), scene frame, any length.
+
+        The box turns with the object: a box turned 33 degrees about up has the width of the unturned
+        one along its own turned axes (its AABB, 1.6 times wider along them, gave a pull three times the
+        stroke of the unturned scene).
+        """
+        box = self.box(body)
+        return extent_along(box.half_size, box.to_local(direction)) * self.scale * MM_PER_M
 
     def step(self, n: int) -> None:
         """Advance the simulation ``n`` fixed steps."""
