@@ -41,15 +41,15 @@ Each object becomes a closed convex mesh (:func:`cloud_mesh`):
    of the planes' dual points, :func:`analogy.hull.hull_3d`), unless the cloud
    is one of two primitives, told from the noise it shows (its flattest face's
    depths' standard deviation, sigma, which :func:`reconstruct` also returns):
-   a **box** when ``TOL.cloud_box_quantile`` of its points lie within
-   ``TOL.cloud_box_sigmas`` sigma of the noise-free box's faces: then its mesh
-   is those six planes (the supports along directions between two faces come
-   from the few points near an edge and cut chamfers of a few mm, which a thin
-   slice tips on); a **cylinder** about one of the box's axes when the circle
-   fitted to the side points explains them to ``TOL.cloud_cylinder_sigmas``
-   sigma: then every support is the fitted cylinder's, so its footprint is
-   round whatever the noise (a noisy polygon gave a can a direction of its own
-   and turned its goal faces).
+   a **cylinder** about one of the box's axes when the circle fitted to the
+   side points explains them to ``TOL.cloud_cylinder_sigmas`` sigma and better
+   than the box's side faces do: then every support is the fitted cylinder's,
+   so its footprint is round whatever the noise (a noisy polygon gave a can a
+   direction of its own and turned its goal faces); else a **box** when
+   ``TOL.cloud_box_quantile`` of its points lie within ``TOL.cloud_box_sigmas``
+   sigma of the noise-free box's faces: then its mesh is those six planes (the
+   supports along directions between two faces come from the few points near
+   an edge and cut chamfers of a few mm, which a thin slice tips on).
 
 A **concave** object (an L-shaped bracket, a shelf with sides) would be
 filled by its hull. Give its convex parts as separate clouds named
@@ -421,11 +421,11 @@ def reconstruct(points, up: str = "y") -> tuple[np.ndarray, np.ndarray, float | 
     if not np.isfinite(sigma):
         return (*_polytope(all_dirs, eroded, box.center), None)
     faces = eroded[-6:]  # where the noise-free box's faces are (+x, +y, +z, -x, -y, -z local)
-    if _box_like(pts, box, faces, sigma):
-        return (*_polytope(normals, faces, box.center), sigma)
     cylinder = _cylinder(pts, box, faces, sigma)
     if cylinder is not None:
         return (*_polytope(all_dirs, _cylinder_supports(all_dirs @ box.axes, faces, *cylinder), box.center), sigma)
+    if _box_like(pts, box, faces, sigma):
+        return (*_polytope(normals, faces, box.center), sigma)
     return (*_polytope(all_dirs, eroded, box.center), sigma)
 
 
@@ -446,7 +446,8 @@ def _box_like(points, box: OrientedBox, faces: np.ndarray, sigma: float) -> bool
 def _cylinder(points, box: OrientedBox, faces: np.ndarray, sigma: float):
     """(axis k, centre (2,) in the local plane of the other two axes, radius) of the cylinder about a box
     axis whose fitted circle explains the side points best (their radial spread under
-    ``TOL.cloud_cylinder_sigmas`` sigma), or None.
+    ``TOL.cloud_cylinder_sigmas`` sigma, and their median distance to the circle under their median
+    depth under the box's four side faces: a box's sides are its faces, a can's its circle), or None.
 
     The side points of axis k are those farther than ``TOL.cloud_box_sigmas`` sigma from both caps; the
     circle is the algebraic (Kasa) least-squares fit, whose radius under isotropic noise is too large by
@@ -470,7 +471,10 @@ def _cylinder(points, box: OrientedBox, faces: np.ndarray, sigma: float):
         radius = float(np.sqrt(r2))
         residual = np.hypot(u - centre[0], v - centre[1]) - radius
         spread = 1.4826 * float(np.median(np.abs(residual - np.median(residual))))
-        if spread <= TOL.cloud_cylinder_sigmas * sigma and (best is None or spread < best[0]):
+        sides = np.delete(faces, [k, k + 3])
+        flat = np.abs(np.min(np.c_[sides[:2] - local[side][:, [i, j]], sides[2:] + local[side][:, [i, j]]], axis=1))
+        if (spread <= TOL.cloud_cylinder_sigmas * sigma and np.median(np.abs(residual)) < np.median(flat)
+                and (best is None or spread < best[0])):
             best = (spread, k, centre, radius)
     return None if best is None else best[1:]
 

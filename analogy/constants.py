@@ -128,8 +128,11 @@ class Tolerances:
                         side points' distances to the circle fitted to them spread (1.4826 median
                         absolute deviations) less than this many noise standard deviations: a can
                         under 1 mm noise 1.0 to 1.2, a square's best circle 0.07 r (2.5 mm at r = 36
-                        mm). A cylinder is its fitted circle's tangent planes and its caps, so its
-                        footprint is round (TOL.box_round) whatever the noise.
+                        mm), and the circle is closer to them (median) than the box's four side
+                        faces are (under 2 mm noise a 30 mm can's side lies within 3.5 sigma of
+                        its box, so the cylinder is tried first). A cylinder is its fitted circle's
+                        tangent planes and its caps, so its footprint is round (TOL.box_round)
+                        whatever the noise.
     box_support_mm      a round object (a can) stands on an object whose top is within this of its
                         bottom (mm), and takes that object's turn about up: built and generated
                         scenes touch exactly, exported ones to 1e-4 mm.

@@ -210,10 +210,11 @@ def test_a_noisy_can_comes_back_round_about_its_axis():
     from analogy.oriented import oriented_box
 
     rng = np.random.default_rng(4)
-    for seed in range(3):
-        points = _cylinder_points(36.5, 120.0, seed=seed) + rng.normal(0, 1.0, size=(6000, 3))
+    # under 2 mm noise a 30 mm can's side lies within 3.5 sigma of its box's faces: the circle still explains it better
+    for seed, r, noise in ((0, 36.5, 1.0), (1, 36.5, 1.0), (2, 36.5, 1.0), (3, 30.0, 2.0), (4, 30.0, 2.0)):
+        points = _cylinder_points(r, 120.0, seed=seed) + rng.normal(0, noise, size=(6000, 3))
         vertices, faces, _ = reconstruct(points)
         box = oriented_box(vertices, "y", faces)
         assert box.round and box.aligned  # noise no longer gives the can a direction of its own (a goal face)
         radius = np.hypot(vertices[:, 0], vertices[:, 2])
-        assert radius.min() == pytest.approx(36.5, abs=0.5) and radius.max() < 36.5 * 1.01 + 0.5
+        assert radius.min() == pytest.approx(r, abs=0.5 * noise) and radius.max() < r * 1.01 + 0.5 * noise
