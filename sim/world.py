@@ -175,6 +175,7 @@ class World:
         self.client = p.connect(p.DIRECT)
         self._closed = False
         self._state = None
+        self._boxes = {}  # name -> OrientedBox at the file pose (see box)
         try:
             self._configure()
             self.bodies = tuple(
@@ -532,10 +533,9 @@ class World:
     def box(self, body: Body) -> OrientedBox:
         """The object's box at the file pose as the analysis and the goal check use it (its oriented box,
         :func:`analogy.oriented.scene_box`; the AABB for an axis-aligned object), scene units."""
-        cache = self.__dict__.setdefault("_boxes", {})
-        if body.name not in cache:
-            cache[body.name] = scene_box(self.scene, body.name)
-        return cache[body.name]
+        if body.name not in self._boxes:
+            self._boxes[body.name] = scene_box(self.scene, body.name)
+        return self._boxes[body.name]
 
     def extent_mm(self, body: Body, direction) -> float:
         """Full width (mm) of the object's :meth:`box` along ``direction`` (3,), scene frame, any length.
