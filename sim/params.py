@@ -113,6 +113,24 @@ class PhysicsParams:
     settle_rate_fraction  ... 5e-3 (5 mm/s in a scene a metre across): an object creeping at
                        that rate moves ~6 mm over a whole trial (~1.3 s), under the goal
                        check's 10 mm clearance; a sliding or tipping object is far faster.
+    settle_max_s       settling waits for the motion to die out: when the at-rest check after
+                       settle_s fails only because objects are still moving (each failing object
+                       faster than the rate limit, none turned more than settle_deg; an object that
+                       fell or was pushed out of an overlap lies still and is refused at once), the
+                       scene is settled on in further windows of settle_window_s, up to this many
+                       seconds in all (3 s: 8 more windows), while its motion keeps dying out, and is
+                       accepted as soon as every criterion holds. Why: Bullet's persistent contact
+                       manifold (one new point per step, four kept) sometimes loses a corner of a
+                       face-face contact, the object rocks into that corner (1 mm deep) and is pushed
+                       back within ~0.3 s: a burst of 10-30 mm/s between long rests at 0.1-0.3 mm/s
+                       (ten 300 x 20 mm trays; a book of books-shelf 2026-0084 caught mid-burst at
+                       1 s, 0.54 mm out, back to 0.01 mm at 1.3 s). A scene at rest after settle_s
+                       is never settled further (same state, same results).
+    settle_decay       ... "dying out": the scene's largest drift rate or speed in each further window
+                       at most this fraction of the window before's (0.5: a contact-damped burst dies
+                       within one or two windows, 10-30 mm/s to 0.3 mm/s in 0.15 s; sliding, creeping
+                       or tipping at a steady or growing rate does not halve and is refused, the
+                       objects named with their rates).
     refine_sigmas      a reconstructed scene (objects from point clouds, each with its measured
                        noise sigma: SceneObject.noise) is a measurement, not a placement: before
                        settling, an overlap of two of its objects no deeper than this many sigma
@@ -148,6 +166,8 @@ class PhysicsParams:
     settle_deg: float = 0.5
     settle_window_s: float = 0.25
     settle_rate_fraction: float = 5e-3
+    settle_max_s: float = 3.0
+    settle_decay: float = 0.5
     refine_sigmas: float = 3.0
     solver: str = "dantzig"
     solver_cfm: float = 1e-6
@@ -174,6 +194,10 @@ class PhysicsParams:
             return f"time_step_s must be at most 0.02 s, got {self.time_step_s!r}"
         if not 0.0 < self.settle_window_s <= self.settle_s:
             return f"settle_window_s must be in (0, settle_s = {self.settle_s:g}] s, got {self.settle_window_s!r}"
+        if not 0.0 <= self.settle_max_s <= 60.0:
+            return f"settle_max_s must be in [0, 60] s, got {self.settle_max_s!r}"
+        if not 0.0 < self.settle_decay <= 1.0:
+            return f"settle_decay must be in (0, 1], got {self.settle_decay!r}"
         if not self.settle_rate_fraction > 0:
             return f"settle_rate_fraction must be > 0, got {self.settle_rate_fraction!r}"
         if self.solver not in SOLVERS:

@@ -38,14 +38,24 @@ motion died out (over the last ``settle_window_s`` every object's drift rate
 and final speed under ``settle_rate_fraction`` x the scene's diagonal per
 second), and no object drifted more than its allowance (``settle_fraction`` x
 the diagonal x its support depth, the layers of a pile under it) or turned more
-than ``settle_deg``. Otherwise UnstableSceneError names the objects
-(``strict=False`` keeps the world and reports ``drift`` and ``rest``).
+than ``settle_deg``. When that fails only because objects are still moving
+(none turned too far; an object that fell or was pushed out of an overlap
+lies still and is refused at once), settling goes on in further windows, up
+to ``settle_max_s``, while the scene's fastest rate keeps falling by
+``settle_decay`` per window, and the scene is accepted once every criterion
+holds: Bullet's contact manifold now and then drops a corner of a face
+contact and the object rocks for ~0.3 s before it is pushed back, and a
+scene caught in such a burst at ``settle_s`` is not moving for good. A scene
+at rest after ``settle_s`` is never settled further. Otherwise
+UnstableSceneError names the objects and why (``strict=False`` keeps the
+world and reports ``drift``, ``rest`` and ``settled_s``).
 The settled state is saved; :meth:`World.reset` restores it (pybullet
 ``restoreState``), which is cheap and gives the same result as a fresh world.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import math
 import tempfile
@@ -159,6 +169,7 @@ class World:
     None), ``drift`` (name -> (mm, deg) moved while settling, dynamic objects),
     ``rest`` (name -> Rest: support depth, final drift rate and speed, why not at rest),
     ``refined`` (name -> mm a reconstructed object was moved before settling, see :meth:`_refine`),
+    ``settled_s`` (simulated seconds of settling: ``settle_s``, or more while the motion was dying out),
     ``build_s`` (wall seconds to build and settle), ``scale`` (metres per scene
     unit), ``up`` (3,) scene up axis.
     """
@@ -456,12 +467,38 @@ class World:
                                           physicsClientId=self.client)
 
     def _settle(self) -> tuple[dict, dict]:
-        """Settle; (drift: name -> (mm, deg) since the file, rest: name -> Rest), dynamic objects."""
+        """Settle; (drift: name -> (mm, deg) since the file, rest: name -> Rest), dynamic objects.
+
+        ``settle_s`` first, judged over its last ``settle_window_s``; then, only while the check fails
+        because objects are still moving (:meth:`_still_settling`), further windows up to
+        ``settle_max_s`` while the scene's largest rate keeps falling by ``settle_decay``
+        (``PhysicsParams``). ``settled_s`` is the simulated time it took.
+        """
         dt = self.physics.time_step_s
         total = int(round(self.physics.settle_s / dt))
         window = max(1, min(total, int(round(self.physics.settle_window_s / dt))))
+        longest = int(round(self.physics.settle_max_s / dt))
         self.step(total - window)
         dynamic = [b for b in self.bodies if not b.static]
+        drift, rest = self._settle_window(dynamic, window)
+        steps = total
+        while steps + window <= longest and self._still_settling(drift, rest):
+            before = _fastest(rest)
+            drift, rest = self._settle_window(dynamic, window)
+            steps += window
+            if _fastest(rest) > self.physics.settle_decay * before:  # not dying out: judged as it is
+                rest = self._noted(rest, f"settled {steps * dt:.2f} s: its motion is not dying out (the scene's "
+                                         f"fastest {before:.2f} mm/s, then {_fastest(rest):.2f} mm/s)")
+                break
+        else:
+            if steps > total and self._still_settling(drift, rest):
+                rest = self._noted(rest, f"settled {steps * dt:.2f} s, the most (settle_max_s)")
+        self.settled_s = steps * dt
+        return drift, rest
+
+    def _settle_window(self, dynamic: list, window: int) -> tuple[dict, dict]:
+        """Step ``window`` steps; (drift, rest) of the ``dynamic`` bodies at its end (rates over the window)."""
+        dt = self.physics.time_step_s
         before = {b.name: np.asarray(p.getBasePositionAndOrientation(b.uid, physicsClientId=self.client)[0]) for b in dynamic}
         self.step(window)
         drift = {b.name: self.moved(b) for b in dynamic}
@@ -473,6 +510,22 @@ class World:
             speed = float(np.linalg.norm(p.getBaseVelocity(b.uid, physicsClientId=self.client)[0])) * MM_PER_M
             rest[b.name] = self._rest(drift[b.name], depth.get(b.name, 1), rate, speed, self.noise_m(b))
         return drift, rest
+
+    def _still_settling(self, drift: dict, rest: dict) -> bool:
+        """Whether the at-rest check failed only because objects are still moving: some object is not at
+        rest, and every such object is faster than the rate limit and turned no more than ``settle_deg``.
+        An object that fell or was pushed out of an overlap lies still (its drift is final: refused); one
+        turned too far is tipping (refused); one still moving may be caught mid-way (see ``settle_max_s``)."""
+        failing = [n for n, r in rest.items() if r.why]
+        limit = self.settle_rate_mm_s
+        return bool(failing) and all(
+            max(rest[n].rate_mm_s, rest[n].speed_mm_s) > limit and drift[n][1] <= self.physics.settle_deg for n in failing
+        )
+
+    @staticmethod
+    def _noted(rest: dict, note: str) -> dict:
+        """``rest`` with ``note`` (why settling stopped) added to the reason of each object not at rest."""
+        return {n: dataclasses.replace(r, why=f"{r.why}; {note}") if r.why else r for n, r in rest.items()}
 
     def _rest(self, drift: tuple, depth: int, rate: float, speed: float, noise_m: float | None = None) -> "Rest":
         """Whether one object is at rest after settling (see the module), and why not; ``noise_m``: the
@@ -582,6 +635,11 @@ class World:
         if not points:
             return 0.0
         return max(0.0, -min(pt[8] for pt in points))
+
+
+def _fastest(rest: dict) -> float:
+    """The largest drift rate or speed (mm/s) of the objects in ``rest`` (name -> Rest)."""
+    return max((max(r.rate_mm_s, r.speed_mm_s) for r in rest.values()), default=0.0)
 
 
 def _check_object_names(task: Task, physics: PhysicsParams, names) -> None:

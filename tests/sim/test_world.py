@@ -186,8 +186,8 @@ def _pile_scene(objects):
     "name, objects",
     [
         ("ten boxes", [box(f"B{i}", [0, 50 * i, 0], [100, 50 * (i + 1), 100]) for i in range(10)]),
-        # thin wide trays: five rest; ten 300 x 20 mm trays are marginal in Bullet (some floors and settle
-        # times leave them swaying at 3-10 mm/s, others at rest): not claimed
+        # thin wide trays: five rest after 1 s; ten (test_ten_thin_trays_...) may be caught mid-burst at 1 s
+        # and are settled on until the burst has died out
         ("five trays", [box(f"T{i}", [0, 20 * i, 0], [300, 20 * (i + 1), 300]) for i in range(5)]),
         ("standing cans", [cylinder(f"C{i}", [70 * i - 200, 50, 0], 30, 100) for i in range(6)]),
         ("lying cans", [cylinder(f"C{i}", [0, 30, 70 * i - 150], 30, 100, axis="x") for i in range(4)]),
@@ -236,3 +236,110 @@ def test_settle_window_and_rate_are_checked():
         PhysicsParams().with_overrides(settle_window_s=5.0)
     with pytest.raises(BadValueError, match="solver must be one of dantzig, pgs"):
         PhysicsParams().with_overrides(solver="euler")
+
+
+def _trays(width: float, thickness: float, count: int = 10) -> list:
+    return [box(f"T{i}", [0, thickness * i, 0], [width, thickness * (i + 1), width]) for i in range(count)]
+
+
+@pytest.mark.parametrize(
+    "floor_half, width, thickness, extended",
+    [
+        (400.0, 300.0, 20.0, True),  # caught mid-burst at 1 s (T9 at 9.6 mm/s), at rest at 1.25 s
+        (300.0, 200.0, 25.0, True),
+        (400.0, 200.0, 15.0, True),
+        (400.0, 350.0, 25.0, True),
+        (300.0, 300.0, 20.0, False),  # at rest at 1 s: never settled further
+        (600.0, 250.0, 20.0, False),
+    ],
+)  # fmt: skip
+def test_ten_thin_trays_are_accepted_once_their_motion_has_died_out(floor_half, width, thickness, extended):
+    """Bullet's contact manifold (four points, one new per step) sometimes drops a corner of a tray's face
+    contact; the tray rocks into that corner, 1 mm deep, and is pushed back within ~0.3 s. A scene caught
+    in such a burst at 1 s is settled on in further 0.25 s windows while the motion dies out."""
+    from sim import Verifier
+
+    objects = _trays(width, thickness)
+    scene, task = make([floor(half=floor_half), *objects], static=("Floor",), target="T9", expose=("bottom",))
+    with Verifier(scene, task) as verifier:
+        world = verifier.world
+        assert not verifier.baseline.success  # the goal is checked: the bottom tray is on the floor
+        assert (world.settled_s > world.physics.settle_s) == extended
+        assert world.settled_s <= world.physics.settle_max_s
+        assert max(r.depth for r in world.rest.values()) == 10
+        for name, rest in world.rest.items():
+            assert rest.why == "" and max(rest.rate_mm_s, rest.speed_mm_s) < world.settle_rate_mm_s, (name, rest)
+            assert world.drift[name][0] <= world.settle_tolerance_mm * rest.depth and world.drift[name][1] < 0.5
+    if extended:  # judged at 1 s, as before settling waited for the motion to die out, they are refused
+        with pytest.raises(UnstableSceneError, match="still moving at"):
+            World(scene, task, PhysicsParams(settle_max_s=1.0))
+
+
+def test_the_generated_book_scene_caught_mid_burst_at_one_second_is_accepted(tmp_path):
+    """books-shelf 2026-0084: book 7 (Object.9) rocks against book 8 at 0.8-1.2 s (0.54 mm out and
+    7.9 mm/s at 1 s, refused before) and is back within 0.01 mm of its place at 1.25 s."""
+    from analogy.generate.scenes import generate_scene, write_scene
+    from analogy.scene import load_scene
+    from analogy.task import load_task
+    from sim import Verifier
+
+    task = load_task(write_scene(generate_scene("books-shelf", 2026, 84), tmp_path))
+    scene = load_scene(task.scene_file, task.unit, task.up)
+    with pytest.raises(UnstableSceneError, match=r"Object\.9 moved 0\.54 .*still moving at 7\.89 mm/s") as info:
+        World(scene, task, PhysicsParams(settle_max_s=1.0))
+    assert set(info.value.moved) == {"Object.9"}
+    with Verifier(scene, task) as verifier:
+        world = verifier.world
+        assert world.settled_s == pytest.approx(1.25)
+        assert world.drift["Object.9"][0] < 0.05 and world.rest["Object.9"].why == ""
+        assert not verifier.baseline.success  # the target's sides are still blocked: the goal is checked
+
+
+@pytest.mark.parametrize(
+    "objects, moving",
+    [
+        ([box("Floater", [0, 1, 0], [100, 101, 100])], {"Floater"}),  # fell: lies still, drifted
+        ([box("A", [0, 0, 0], [100, 100, 100]), box("B", [50, 95, 0], [150, 195, 100])], {"B"}),  # overlap
+        ([box("Post", [0, 0, 0], [20, 300, 20]), box("Top", [0, 300, 0], [120, 320, 20])], {"Post", "Top"}),  # tips
+    ],
+)
+def test_what_fell_overlaps_or_tips_is_refused_at_one_second_without_settling_on(objects, moving):
+    scene, task = _pile_scene(objects)
+    with World(scene, task, strict=False) as world:
+        assert world.settled_s == world.physics.settle_s
+        assert moving <= {n for n, r in world.rest.items() if r.why}
+
+
+def test_motion_that_does_not_die_out_is_refused_with_the_objects_and_their_rates():
+    """A block sliding down a 27 degree ramp (friction 0.5 < tan 27 deg) speeds up: settled on for one
+    window, it is faster than before, and is refused with its name and rates."""
+    import trimesh
+
+    turn = trimesh.transformations.rotation_matrix(np.radians(27.0), [0, 0, 1])[:3, :3]
+    ramp, block = box("Ramp", [-400, -20, -100], [400, 0, 100]), box("Block", [-40, 0, -40], [40, 60, 40])
+    objects = [dataclasses.replace(o, vertices=o.vertices @ turn.T) for o in (ramp, block)]
+    scene, task = make(objects, static=("Ramp",))
+    with pytest.raises(UnstableSceneError, match=r"Block moved .*still moving at .*settled 1\.25 s: its motion is "
+                                                 r"not dying out \(the scene's fastest [0-9.]+ mm/s, then [0-9.]+ mm/s\)"):
+        World(scene, task)
+
+
+def test_a_scene_at_rest_at_one_second_is_never_settled_further(three_books):
+    """Byte for byte the world of today: the same drift, rest and settled state as a world that may not
+    settle on at all (settle_max_s = settle_s)."""
+    scene, task = _pile_scene([box(f"B{i}", [0, 50 * i, 0], [100, 50 * (i + 1), 100]) for i in range(10)])
+    for scene, task in ((scene, task), three_books):
+        with World(scene, task) as world, World(scene, task, PhysicsParams(settle_max_s=1.0)) as fixed:
+            assert world.settled_s == fixed.settled_s == 1.0
+            assert world.drift == fixed.drift and world.rest == fixed.rest
+            for a, b in zip(world.bodies, fixed.bodies):
+                assert p.getBasePositionAndOrientation(a.uid, physicsClientId=world.client) == \
+                    p.getBasePositionAndOrientation(b.uid, physicsClientId=fixed.client)
+
+
+def test_settle_max_s_and_decay_are_checked():
+    with pytest.raises(BadValueError, match="settle_max_s must be in"):
+        PhysicsParams().with_overrides(settle_max_s=61.0)
+    with pytest.raises(BadValueError, match="settle_decay must be in"):
+        PhysicsParams().with_overrides(settle_decay=0.0)
+    assert PhysicsParams().with_overrides(settle_max_s=0.0).settle_max_s == 0.0  # no settling on
