@@ -1,7 +1,10 @@
 """The README's tables over unseen generated scenes, from `analogy eval --json-file` results.
 
 Each argument is ``LABEL=FILE.json``: one row per file for the analogy, and
-one per baseline that ran in that file (same run, same scenes). Prints, as
+one per baseline that ran in that file (same run, same scenes);
+``LABEL=FILE.json,AGAIN.json`` replaces the rows of the scenes AGAIN.json
+holds (run again with the same settings after a change that only touched
+those scenes) by its rows. Prints, as
 Markdown: any-operation and pull rates (top-1 and with fallback, 95 % Wilson
 intervals), trials and simulated seconds per scene; then the same any-operation
 rates over the scenes the search baseline found feasible (files where it ran);
@@ -27,7 +30,10 @@ OPS = ("push", "pull", "spatula")
 
 
 def _results(scene: dict, method: str) -> dict:
-    return {op: scene[op] for op in OPS if op in scene} if method == "analogy" else scene["baselines"][method]
+    if method == "analogy":
+        return {op: scene[op] for op in OPS if op in scene}
+    failed = {"top1_success": False, "success_with_fallback": False, "trials": 0, "seconds": 0.0}
+    return scene["baselines"].get(method) or {op: failed for op in OPS if op in scene}  # error rows: failures
 
 
 def _cell(k: int, n: int) -> str:
@@ -56,8 +62,14 @@ def _row(label: str, scenes: list, method: str) -> str:
 def main(argv: list[str]) -> int:
     runs = []
     for arg in argv:
-        label, _, path = arg.partition("=")
-        runs.append((label, json.loads(Path(path).read_text())))
+        label, _, paths = arg.partition("=")
+        base, *reruns = paths.split(",")
+        data = json.loads(Path(base).read_text())
+        for rerun in reruns:  # rows of scenes run again (same settings) replace theirs, by scene name
+            again = {s["scene"]: s for s in json.loads(Path(rerun).read_text())["scenes"]}
+            data["scenes"] = [again.get(s["scene"], s) for s in data["scenes"]]
+            print(f"<!-- {label}: {sum(s['scene'] in again for s in data['scenes'])} rows from {rerun} -->")
+        runs.append((label, data))
     print("| method | any operation, top-1 | any operation, with fallback | pull top-1 | pull with fallback "
           "| trials per scene | simulated seconds per scene |")
     print("|---|---|---|---|---|---|---|")
@@ -79,8 +91,9 @@ def main(argv: list[str]) -> int:
                   f"{_cell(sum(_any(r, 'top1_success') for r in res), len(res))} | "
                   f"{_cell(sum(_any(r, 'success_with_fallback') for r in res), len(res))} |")
     families = sorted({s["family"] for _, d in runs for s in d["scenes"] if s.get("family")})
+    with_baselines = [(label, d) for label, d in runs if d.get("baselines")][:1]  # each baseline once
     columns = [(label, "analogy", d) for label, d in runs] + [
-        (f"{name} ({label})", name, d) for label, d in runs[:1] for name in d.get("baselines", {})]
+        (f"{name} ({label})", name, d) for label, d in with_baselines for name in d["baselines"]]
     print("\n| family | " + " | ".join(c[0] for c in columns) + " |")
     print("|---|" + "---|" * len(columns))
     for family in families:
