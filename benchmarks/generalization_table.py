@@ -6,7 +6,7 @@ one per baseline that ran in that file (same run, same scenes);
 holds (run again with the same settings after a change that only touched
 those scenes) by its rows. Prints, as
 Markdown: any-operation and pull rates (top-1 and with fallback, 95 % Wilson
-intervals), trials and simulated seconds per scene; then the same any-operation
+intervals), mean trials and median simulated seconds per scene; then the same any-operation
 rates over the scenes the search baseline found feasible (files where it ran);
 then any-operation with fallback per family; then, for files with timings,
 median and 95th percentile of a scene's wall time (solve and verify).
@@ -54,7 +54,7 @@ def _row(label: str, scenes: list, method: str) -> str:
         _cell(sum(r["pull"]["top1_success"] is True for r in res if "pull" in r), n),
         _cell(sum(r["pull"]["success_with_fallback"] is True for r in res if "pull" in r), n),
         f"{np.mean([sum(o['trials'] or 0 for o in r.values()) for r in res]):.1f}",
-        f"{np.mean([sum(o.get('seconds') or 0.0 for o in r.values()) for r in res]):.2f}",
+        f"{np.median([sum(o.get('seconds') or 0.0 for o in r.values()) for r in res]):.2f}",
     ]
     return f"| {label} | " + " | ".join(cells) + " |"
 
@@ -71,7 +71,7 @@ def main(argv: list[str]) -> int:
             print(f"<!-- {label}: {sum(s['scene'] in again for s in data['scenes'])} rows from {rerun} -->")
         runs.append((label, data))
     print("| method | any operation, top-1 | any operation, with fallback | pull top-1 | pull with fallback "
-          "| trials per scene | simulated seconds per scene |")
+          "| trials per scene (mean) | simulated seconds per scene (median) |")
     print("|---|---|---|---|---|---|---|")
     for label, data in runs:
         print(_row(label, data["scenes"], "analogy"))
