@@ -12,6 +12,11 @@ blocked levels) whose operations cover each new one: a point within
 :data:`SAME_POINT` of the box (relative to its half sizes, canonical frame)
 and a vector within :data:`SAME_ANGLE_DEG`.
 
+With ``explore`` (``analogy learn --explore``, for training scenes), an
+operation the analogy and its adaptations could not do is tried with the
+search baseline's dense sweep (:func:`explored`), and its first success
+becomes that operation of the example, saying so in ``origin_detail``.
+
 Each scene is committed on its own, with a mark in the knowledge base's meta
 table (``learned:<sha256 of the scene file>``), so an interrupted run keeps
 what it committed and a second run over the same suite skips every scene it
@@ -148,6 +153,7 @@ def learn(suite, kb_path, ops=DEFAULTS.ops, budget: int = DEFAULTS.budget, worke
 
     start_from : the knowledge base the scenes are solved with besides ``kb_path``'s own examples
                  (None: the shipped one); ``use_start=False`` solves with ``kb_path``'s alone
+    explore    : try the search sweep on the operations the analogy could not do (:func:`explored`)
     progress(done, total) after each scene. KeyboardInterrupt stops after the scenes committed so far.
     """
     start = []
