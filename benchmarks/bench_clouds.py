@@ -19,30 +19,21 @@ from __future__ import annotations
 
 import argparse
 import math
-import statistics
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from analogy.clouds import read_ply  # noqa: E402
 from analogy.scan import labelled_ply_bytes, scan  # noqa: E402
 from analogy.scene import load_scene  # noqa: E402
+from timing import median_seconds  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
-
-
-def _median_seconds(function, runs: int) -> tuple[float, float]:
-    times = []
-    for _ in range(runs):
-        start = time.perf_counter()
-        function()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times), min(times)
 
 
 def main(argv=None) -> int:
@@ -61,9 +52,9 @@ def main(argv=None) -> int:
         path = Path(tmp) / "cans-shelf-2.ply"
         path.write_bytes(labelled_ply_bytes(points, labels, scene.names))
         print(f"cloud: {len(points):,} points, {len(scene.names)} objects, {path.stat().st_size / 1e6:.1f} MB")
-        read, _ = _median_seconds(lambda: read_ply(path), args.runs)
-        load, best = _median_seconds(lambda: load_scene(path), args.runs)
-        base, _ = _median_seconds(lambda: trimesh.load(str(path), process=False), args.runs)
+        read, _ = median_seconds(lambda: read_ply(path), args.runs)
+        load, best = median_seconds(lambda: load_scene(path), args.runs)
+        base, _ = median_seconds(lambda: trimesh.load(str(path), process=False), args.runs)
         loaded = load_scene(path)
         err = max(float(np.abs(a.box.size - b.box.size).max()) for a, b in zip(loaded.objects, scene.objects))
     print(f"read_ply            {read:.3f} s")

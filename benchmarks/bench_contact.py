@@ -11,7 +11,6 @@ Target: exact well under 1 s.
 from __future__ import annotations
 
 import argparse
-import statistics
 import sys
 import tempfile
 import time
@@ -21,18 +20,11 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from make_big_scene import big_scene_meshes, write_obj  # noqa: E402
+from timing import median_seconds  # noqa: E402
 
 from analogy.contact import analyse_contacts  # noqa: E402
 from analogy.scene import load_scene  # noqa: E402
 
-
-def _median_seconds(function, runs: int) -> tuple[float, float]:
-    times = []
-    for _ in range(runs):
-        start = time.perf_counter()
-        function()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times), min(times)
 
 
 def main(argv=None) -> int:
@@ -48,7 +40,7 @@ def main(argv=None) -> int:
     print(f"scene: {len(scene.objects)} objects, {triangles} triangles (load_scene {load:.3f} s)")
     for method in ("exact", "legacy"):
         analyse_contacts(scene, method=method)  # warm up
-        median, best = _median_seconds(lambda: analyse_contacts(scene, method=method), args.runs)
+        median, best = median_seconds(lambda: analyse_contacts(scene, method=method), args.runs)
         print(f"analyse_contacts method={method}: median {median:.3f} s, best {best:.3f} s over {args.runs} runs")
     contacts = analyse_contacts(scene)
     for obj, levels in zip(scene.objects, contacts.levels):
