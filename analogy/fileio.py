@@ -16,6 +16,7 @@ report: NaN and infinity are refused, never written as non-JSON ``NaN``.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
@@ -143,14 +144,22 @@ def write_bytes_atomic(path, data: bytes) -> Path:
         _write_stream(path, data)
         return path
     tmp = _synced_temp(path, data, stat.S_IMODE(st.st_mode) if st is not None else _new_file_mode())
-    try:
+    with _temp_removed_on_failure(path, tmp):
         os.replace(tmp, path)
+    return path
+
+
+@contextlib.contextmanager
+def _temp_removed_on_failure(path: Path, tmp: str):
+    """Remove temp file ``tmp`` when the block fails in any way; an OSError becomes OutputFileError
+    naming ``path``, anything else (Ctrl-C) propagates."""
+    try:
+        yield
     except BaseException as exc:
         Path(tmp).unlink(missing_ok=True)
         if isinstance(exc, OSError):
             raise OutputFileError(path, f"cannot write: {exc.strerror or exc}") from None
         raise
-    return path
 
 
 def _synced_temp(path: Path, data: bytes, mode: int) -> str:
@@ -162,17 +171,12 @@ def _synced_temp(path: Path, data: bytes, mode: int) -> str:
         fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name[:100]}.", suffix=".tmp")
     except OSError as exc:
         raise OutputFileError(path, f"cannot write: {exc.strerror or exc}") from None
-    try:
+    with _temp_removed_on_failure(path, tmp):
         with os.fdopen(fd, "wb") as handle:
             handle.write(data)
             handle.flush()
             os.fsync(handle.fileno())
         os.chmod(tmp, mode)
-    except BaseException as exc:
-        Path(tmp).unlink(missing_ok=True)
-        if isinstance(exc, OSError):
-            raise OutputFileError(path, f"cannot write: {exc.strerror or exc}") from None
-        raise
     return tmp
 
 
