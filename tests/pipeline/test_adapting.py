@@ -42,14 +42,22 @@ class Failed:
         self.stage, self.failures, self.stroke_mm = stage, failures, stroke_mm
 
 
+#: What variants() gets for a refused trial and for one that moved the target 60 mm, not far enough.
+REFUSED, SHORT = Failed("rejected", ("rejected",), 0.0), Failed("simulated", ("exposed",), 60.0)
+
+
+def _variants(box_corner, candidate, op, failed):
+    """variants() of ``candidate``'s ``op`` after ``failed``, strokes allowed 20-150 mm."""
+    problem, solution = box_corner
+    return variants(problem, problem.target, candidate, op, failed, solution.fractions, (20.0, 150.0))
+
+
 def test_variants_depend_on_how_the_trial_failed_and_stay_on_the_target(box_corner):
     problem, solution = box_corner
     candidate = next(c for c in solution.candidates if c.suggestions["push"] is not None)
     obj = problem.scene.object(problem.target)
-    rejected = variants(problem, problem.target, candidate, "push", Failed("rejected", ("rejected",), 0.0),
-                        solution.fractions, (20.0, 150.0))
-    short = variants(problem, problem.target, candidate, "push", Failed("simulated", ("exposed",), 60.0),
-                     solution.fractions, (20.0, 150.0))
+    rejected = _variants(box_corner, candidate, "push", REFUSED)
+    short = _variants(box_corner, candidate, "push", SHORT)
     assert rejected[0].adaptation.point_mm > 0 and rejected[0].adaptation.stroke_mm is None
     assert short[0].adaptation.stroke_mm == pytest.approx(90.0) and short[0].adaptation.point_mm == 0
     original = candidate.suggestions["push"].vector
@@ -57,8 +65,7 @@ def test_variants_depend_on_how_the_trial_failed_and_stay_on_the_target(box_corn
         assert np.allclose(closest_surface_points(v.point[None], obj.vertices, obj.faces)[0], v.point, atol=1e-6)
         assert np.linalg.norm(v.vector) == pytest.approx(np.linalg.norm(original))
         assert v.adaptation.from_rank == candidate.rank
-    again = variants(problem, problem.target, candidate, "push", Failed("rejected", ("rejected",), 0.0),
-                     solution.fractions, (20.0, 150.0))
+    again = _variants(box_corner, candidate, "push", REFUSED)
     assert [v.adaptation for v in again] == [v.adaptation for v in rejected]  # deterministic
 
 
@@ -107,8 +114,7 @@ def test_a_refused_pull_first_tries_the_face_centres(box_corner):
     problem, solution = box_corner
     candidate = next(c for c in solution.candidates if c.suggestions["pull"] is not None)
     obj = problem.scene.object(problem.target)
-    found = variants(problem, problem.target, candidate, "pull", Failed("rejected", ("rejected",), 0.0),
-                     solution.fractions, (20.0, 150.0))
+    found = _variants(box_corner, candidate, "pull", REFUSED)
     box = obj.box
     centres = [box.center + n * box.half_size for n in np.eye(3).tolist() + (-np.eye(3)).tolist()]
     first = found[0].point
