@@ -553,12 +553,17 @@ def test_examples_solve_could_not_use_are_refused(kb, field, value, message):
     assert len(kb) == 0
 
 
-def _edit(path, *statements):
-    """Change a knowledge base behind the store's back, CHECK constraints off, as a hand edit would."""
+def _edited(tmp_path, *statements):
+    """A knowledge base of examples 1-3, then changed behind the store's back (CHECK constraints off, as a
+    hand edit would): its path."""
+    path = tmp_path / "kb.db"
+    with KnowledgeBase.open(path) as kb:
+        kb.add_many([make_example(i, scene="s") for i in range(3)])
     with raw(path) as conn:
         conn.execute("PRAGMA ignore_check_constraints = ON")
         for sql in statements:
             conn.execute(sql)
+    return path
 
 
 @pytest.mark.parametrize(
@@ -577,10 +582,7 @@ def _edit(path, *statements):
 )
 def test_rows_edited_by_hand_are_refused_as_they_are_read(tmp_path, sql, phrase):
     # Issue 10, 5: a hand-edited knowledge base gave tracebacks in kb list and solve.
-    path = tmp_path / "kb.db"
-    with KnowledgeBase.open(path) as kb:
-        kb.add_many([make_example(i, scene="s") for i in range(3)])
-    _edit(path, sql)
+    path = _edited(tmp_path, sql)
     with KnowledgeBase.open(path, create=False) as kb:
         for read in (kb.examples, lambda: kb.get(2)):
             with pytest.raises(KnowledgeBaseError) as info:
@@ -601,10 +603,7 @@ def test_rows_edited_by_hand_are_refused_as_they_are_read(tmp_path, sql, phrase)
     ],
 )
 def test_the_scoring_arrays_are_checked_too(tmp_path, sql, phrase):
-    path = tmp_path / "kb.db"
-    with KnowledgeBase.open(path) as kb:
-        kb.add_many([make_example(i, scene="s") for i in range(3)])
-    _edit(path, sql)
+    path = _edited(tmp_path, sql)
     with KnowledgeBase.open(path, create=False) as kb:
         with pytest.raises(KnowledgeBaseError, match=r"kb\.db: example \d: ") as info:
             kb.source()
