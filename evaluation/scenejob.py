@@ -3,16 +3,17 @@
 :func:`run_scene` is a pure function of (job, knowledge, settings) plus the
 files they name, so any process can run it. Per operation it records the
 analogy's choice (the rank-1 candidate: its source example, rotation and
-score) and, with ``verify``, what physics made of the candidates tried in rank
-order until one succeeded (:func:`pipeline.verify`, verify_all=False):
+score) and, with ``verify``, what physics made of the candidates tried until one
+succeeded (:func:`pipeline.verify`, verify_all=False: rank order, those whose target
+would not reach its goal before meeting something moved last):
 
 - ``rank``                  the candidate rank (1-based, as ``solve`` prints it)
                             of the first success (of the candidate it was adapted
                             from, if adapted), None if none succeeded;
 - ``adapted``               the success came from adapting a failed candidate;
-- ``top1_success``          the top-ranked candidate had a suggestion for this
-                            operation and it worked as transferred (a top candidate
-                            without one, "none", is a failure of the top-1);
+- ``top1_success``          the first candidate tried worked as transferred (the
+                            ``top1_*`` fields describe it; no candidate with a
+                            suggestion for the operation is a failure of the top-1);
 - ``success_with_fallback`` any candidate worked;
 - ``trials``                suggestions simulated; ``seconds`` their wall time.
 
@@ -121,8 +122,10 @@ def _scene(job: SceneJob, knowledge: Knowledge, settings: Settings) -> SceneResu
         trials = [t for t in verified.trials if t.op == op]
         first = verified.first_success[op]
         rank = None if first is None else first.candidate.rank
+        if trials:
+            choice = dataclasses.replace(choice, **_described(trials[0].candidate, op))
         ops[op] = dataclasses.replace(
-            choice, top1_success=rank == 1 and not first.adapted, success_with_fallback=first is not None,
+            choice, top1_success=first is not None and first is trials[0], success_with_fallback=first is not None,
             rank=rank, trials=len(trials), seconds=sum((t.result.wall_s for t in trials), 0.0),
             success_source=None if first is None else first.candidate.example.scene,
             adapted=first is not None and first.adapted,
@@ -145,6 +148,8 @@ def _baselines(problem, fractions, settings: Settings) -> dict:
             out[name] = {}
             for op in settings.ops:
                 actions = baseline_actions(name, problem.scene, problem.target, fractions, op, settings.budget, longest)
+                if name != "search":  # tried in the analogy's order; the sweep keeps its own
+                    actions = [actions[i] for i in verifier.trial_order([(a.op, a.vector) for a in actions])]
                 out[name][op] = run_actions(verifier, actions)
     return out
 
@@ -183,15 +188,15 @@ def _choice(solution, op: str) -> OpResult:
     """The analogy's choice for ``op``: the rank-1 candidate (success fields None)."""
     if not solution.candidates:
         return OpResult()
-    top = solution.candidates[0]
-    return OpResult(
-        top1_source=top.example.scene,
-        top1_example_id=top.example.id,
-        top1_rotation=top.rotation,
-        top1_score=float(round(top.score, 9)),
-        top1_suggested=top.suggestions.get(op) is not None,
-        candidates=sum(1 for c in solution.candidates if c.suggestions.get(op) is not None),
-    )
+    return OpResult(**_described(solution.candidates[0], op),
+                    candidates=sum(1 for c in solution.candidates if c.suggestions.get(op) is not None))
+
+
+def _described(candidate, op: str) -> dict:
+    """The ``top1_*`` fields of an OpResult for ``candidate``."""
+    return dict(top1_source=candidate.example.scene, top1_example_id=candidate.example.id,
+                top1_rotation=candidate.rotation, top1_score=float(round(candidate.score, 9)),
+                top1_suggested=candidate.suggestions.get(op) is not None)
 
 
 def _family(task) -> str | None:

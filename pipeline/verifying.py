@@ -2,7 +2,9 @@
 
 :func:`verify` takes a problem and its :class:`~analogy.solve.Solution`,
 builds the scene's world once, and for each operation walks the candidates in
-rank order until one succeeds (or simulates all of them with ``verify_all``).
+rank order until one succeeds (or simulates all of them with ``verify_all``);
+a push or pull whose target, moved rigidly along it, would meet another object
+before its goal is exposed goes after the others (:func:`_trial_order`).
 The suggestion simulated is the candidate's point moved onto the target's
 mesh (``surface_point``) with its vector. Every trial made is kept, in order.
 :func:`check_taught` runs the same trials on a taught example's own scene
@@ -146,13 +148,13 @@ def verify(
     ops = check_ops(ops)
     budget = check_budget(budget)
     folder = require_render_dir(render_dir)
-    jobs = [(c, op) for op in ops for c in solution.candidates if c.suggestions.get(op) is not None]
     trials: list[Trial] = []
     first: dict = {op: None for op in ops}
     spent = {op: 0 for op in ops}
     images: list[Path] = []
     pictures: list = []
     with open_verifier(problem, solution.target, actions, check) as verifier:
+        jobs = [(c, op) for op in ops for c in _trial_order(verifier, op, solution.candidates)]
 
         def run(candidate, op, point, vector, params=None, adaptation=None) -> Trial:
             recorder = None if folder is None and record is None else _recorder()
@@ -184,6 +186,14 @@ def verify(
         if len(pictures) > 1:
             images.append(_sheet([image for _, image in pictures], folder / f"{solution.scene.name}-trials.png"))
     return VerifiedSolution(solution, ops, tuple(trials), first, tuple(images))
+
+
+def _trial_order(verifier, op: str, candidates) -> list[Candidate]:
+    """The candidates with a suggestion for ``op``, in the order they are tried: rank order, except
+    that those whose target would not reach its goal before meeting another object, moved rigidly
+    along the suggestion (:meth:`sim.verify.Verifier.goal_before_contact`: False), go after the rest."""
+    usable = [c for c in candidates if c.suggestions.get(op) is not None]
+    return [usable[i] for i in verifier.trial_order([(op, c.suggestions[op].vector) for c in usable])]
 
 
 def _with_stroke(params, stroke_mm):

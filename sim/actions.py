@@ -68,7 +68,8 @@ from analogy.formatting import vector_text
 
 from . import geometry
 from ._bullet import p
-from .params import M_PER_MM, MM_PER_M, ActionParams, CupLimits
+from .goal import clear_travel_m, goal_travel_m
+from .params import M_PER_MM, MM_PER_M, ActionParams, CheckParams, CupLimits
 from .world import GRAVITY_M_S2, GROUP_EFFECTOR, MASK_ALL, World
 
 #: Blade width when automatic: this fraction of the target's extent across the vector, clamped (mm).
@@ -188,10 +189,12 @@ def check_suggestion(op, point, vector) -> tuple[str, np.ndarray, np.ndarray]:
     return op, arrays[0], arrays[1]
 
 
-def plan(world: World, op: str, point: np.ndarray, vector: np.ndarray, params: ActionParams) -> Plan | str:
+def plan(world: World, op: str, point: np.ndarray, vector: np.ndarray, params: ActionParams,
+         goal_mm: float | None = None) -> Plan | str:
     """A Plan for the suggestion, or a reason (str) why it cannot be carried out.
 
     point, vector : (3,) scene units, scene frame (vector of any non-zero length).
+    goal_mm       : the stroke the goal asks for (:func:`goal_travel_mm`), None if unknown.
     The world must be reset (untouched) before this is called.
     """
     if not (np.all(np.isfinite(point)) and np.all(np.isfinite(vector))):
@@ -206,12 +209,53 @@ def plan(world: World, op: str, point: np.ndarray, vector: np.ndarray, params: A
     if inside:
         return inside
     extent_mm = world.extent_mm(target, direction)
-    stroke_mm = params.stroke_for(extent_mm, op)
+    stroke_mm = params.stroke_for(extent_mm, op, goal_mm)
     if op == "push":
         return _plan_push(world, point, direction, stroke_mm, params)
     if op == "pull":
         return _plan_pull(world, point, direction, stroke_mm, params)
     return _plan_spatula(world, point, direction, stroke_mm, params)
+
+
+#: Step (mm) of the goal travel search (sim.goal.goal_travel_m).
+GOAL_TRAVEL_STEP_MM = 5.0
+
+#: A push whose level part is shorter than this (unit vector) presses rather than slides: no goal travel.
+LEVEL_PUSH_MIN = 0.5
+
+
+#: Clear-travel rays start this far (mm) inside the target's surface, so a neighbour that only
+#: touches it beside its path does not count as in the way.
+CLEAR_INSET_MM = 2.0
+
+
+def motion(world: World, op: str, direction: np.ndarray) -> tuple[np.ndarray, float] | None:
+    """How the target moves when ``op`` acts along the unit ``direction`` (world): (unit direction of
+    its motion, its travel per unit of stroke). A pull carries it along the vector (1); a push slides
+    it along the vector's level part (that part's length); None for a spatula (the blade lifts, it
+    does not carry) and for a push that presses more than it slides."""
+    if op == "pull":
+        return direction, 1.0
+    if op != "push":
+        return None
+    level = direction - world.up * float(direction @ world.up)
+    scale = float(np.linalg.norm(level))
+    return (level / scale, scale) if scale >= LEVEL_PUSH_MIN else None
+
+
+def goal_travel_mm(world: World, check: CheckParams, op: str, direction: np.ndarray, params: ActionParams) -> float | None:
+    """The stroke (mm, along the unit ``direction``, world) after which the target, moved rigidly as
+    :func:`motion` says, would have its goal faces exposed before it meets another object
+    (sim.goal.goal_travel_m within sim.goal.clear_travel_m, up to stroke_max_mm). None when the
+    operation does not carry the target (a spatula, a pressing push) or no such travel does it.
+    Geometry only, no simulation."""
+    moving = motion(world, op, direction)
+    if moving is None:
+        return None
+    along, scale = moving
+    clear = clear_travel_m(world, along, params.stroke_max_mm * M_PER_MM * scale, CLEAR_INSET_MM * M_PER_MM)
+    travel = goal_travel_m(world, check, along, clear, GOAL_TRAVEL_STEP_MM * M_PER_MM)
+    return None if travel is None else travel * MM_PER_M / scale
 
 
 def _inside_other(world: World, point: np.ndarray, tolerance: float) -> str | None:

@@ -123,6 +123,80 @@ def exposed_fraction(world: World, face: str, check: CheckParams, effectors: boo
     return float(1.0 - (~free).mean())
 
 
+#: pybullet's rayTestBatch takes at most this many rays per call.
+RAY_BATCH = 16384
+
+
+#: Shifts tested per ray batch by goal_travel_m: it stops at the first batch that reaches the goal.
+TRAVEL_CHUNK = 5
+
+
+def _any_hit(world: World, starts: np.ndarray, ends: np.ndarray) -> np.ndarray:
+    """(n,) bool: the segment from each start to its end (m, world) crosses another object, cast both
+    ways (a ray that starts inside a convex shape is not reported by Bullet)."""
+    both_from, both_to = np.concatenate([starts, ends]), np.concatenate([ends, starts])
+    hit = np.zeros(len(both_from), dtype=bool)
+    for lo in range(0, len(both_from), RAY_BATCH):
+        hits = p.rayTestBatch(both_from[lo:lo + RAY_BATCH].tolist(), both_to[lo:lo + RAY_BATCH].tolist(),
+                              collisionFilterMask=SCENE_MASK, physicsClientId=world.client)
+        hit[lo:lo + RAY_BATCH] = [h[0] >= 0 for h in hits]
+    return hit.reshape(2, -1).any(axis=0)
+
+
+def goal_travel_m(world: World, check: CheckParams, direction, longest_m: float, step_m: float) -> float | None:
+    """The shortest travel (m, a multiple of ``step_m`` up to ``longest_m``) along ``direction``
+    (unit, world) after which the target's goal faces would be exposed if the target moved rigidly
+    that far from where it is now and nothing else moved; None when no such travel does it.
+
+    A geometric estimate (the automatic stroke, sim.actions.goal_stroke_mm; the order candidates
+    are tried in): the goal check's rays, shifted, against the other objects (effectors absent).
+    """
+    shifts = np.arange(1, int(np.floor(longest_m / step_m + 1e-9)) + 1) * step_m
+    direction = np.asarray(direction, dtype=np.float64)
+    rays = [face_rays(world, face, check.grid, check.clearance_mm * M_PER_MM) for face in world.task.expose]
+    for lo in range(0, len(shifts), TRAVEL_CHUNK):
+        chunk = shifts[lo:lo + TRAVEL_CHUNK]
+        offsets = chunk[:, None, None] * direction[None, None, :]
+        ok = None
+        for start, end in rays:
+            blocked = _any_hit(world, (start[None] + offsets).reshape(-1, 3), (end[None] + offsets).reshape(-1, 3))
+            face_ok = 1.0 - blocked.reshape(len(chunk), -1).mean(axis=1) >= check.fraction
+            ok = face_ok if ok is None else (ok & face_ok) if world.task.expose_mode == "all" else (ok | face_ok)
+        found = np.flatnonzero(ok)
+        if len(found):
+            return float(chunk[found[0]])
+    return None
+
+
+def clear_travel_m(world: World, direction, longest_m: float, inset_m: float) -> float:
+    """How far (m, up to ``longest_m``) the target can move rigidly along ``direction`` (unit, world)
+    before it meets another object: rays from its mesh vertices and a 4 x 4 grid on each face of
+    its box, all moved ``inset_m`` inside each face plane of the box (to its middle where it is
+    thinner), so a neighbour it only touches beside the path does not count. A ray that starts
+    behind its surface along ``direction`` is measured from where the surface is."""
+    body = world.target
+    rotation, t = world.pose(body)
+    box = scene_box(world.scene, body.name)
+    lower, upper = box.local.lower, box.local.upper
+    grid = np.concatenate([geometry.face_grid(lower, upper, axis, sign, 4) for axis in range(3) for sign in (-1, 1)])
+    inset = np.minimum(inset_m / world.scale, 0.5 * (upper - lower))  # scene units
+    surface = np.concatenate([box.to_local(body.obj.vertices), grid])
+    to_world = box.axes.T @ rotation.T * world.scale  # local (scene units) -> world (m), rows
+    inside_m = np.clip(surface, lower + inset, upper - inset) @ to_world + t * world.scale
+    direction = np.asarray(direction, dtype=np.float64)
+    behind_m = np.maximum(0.0, (surface @ to_world + t * world.scale - inside_m) @ direction)
+    lead_m = RAY_START_INSIDE_M + behind_m
+    starts = inside_m - RAY_START_INSIDE_M * direction[None]
+    length_m = longest_m + lead_m
+    ends = starts + length_m[:, None] * direction[None]
+    hits = []
+    for lo in range(0, len(starts), RAY_BATCH):
+        hits += p.rayTestBatch(starts[lo:lo + RAY_BATCH].tolist(), ends[lo:lo + RAY_BATCH].tolist(),
+                               collisionFilterMask=SCENE_MASK, physicsClientId=world.client)
+    clear = [h[2] * length - lead for h, length, lead in zip(hits, length_m, lead_m) if h[0] >= 0]
+    return float(min(max(0.0, min(clear, default=longest_m)), longest_m))
+
+
 def final_poses(world: World) -> dict:
     """object -> (position, quaternion) rounded, scene units and frame (see Measures)."""
     poses = {}

@@ -252,6 +252,7 @@ MAX_MOTION_S = 60.0
 #: waits up to 10 s, vacuum up to one atmosphere (101.325 kPa).
 ACTION_RANGES = {
     "stroke_mm": (0.0, 2000.0, False),
+    "goal_margin_mm": (0.0, 1000.0, True),
     "stroke_fraction": (0.0, 2.0, False),
     "pull_stroke_fraction": (0.0, 2.0, False),
     "stroke_min_mm": (0.0, 2000.0, False),
@@ -342,8 +343,16 @@ class ActionParams:
     """The robot actions. Lengths in mm, times in s, forces in N. Ranges: ACTION_RANGES.
 
     stroke_mm          how far the effector travels past the point; None = automatic:
-                       stroke_fraction x the target's extent along the vector, clamped
-                       to stroke_min_mm .. stroke_max_mm.
+                       stroke_fraction x the target's extent along the vector, or for a
+                       push or pull the travel the goal asks for plus goal_margin_mm when
+                       that is longer, clamped to stroke_min_mm .. stroke_max_mm.
+    goal_margin_mm     push and pull: the automatic stroke is at least the shortest travel
+                       after which the goal faces would be exposed if the target moved
+                       rigidly along the vector (a pull) or its level part (a push), before
+                       it meets anything, and nothing else moved (sim.actions.goal_travel_mm,
+                       5 mm steps), plus this margin: 10 mm, the goal check's clearance, for
+                       the drive's lag behind its set point and a target that turns as it
+                       slides. None: the stroke ignores the goal (the fraction rule alone).
     stroke_fraction    push and spatula: 0.5, so a push does not shove the target off
                        what carries it.
     pull_stroke_fraction  pull: 0.75. A pull lifts or slides the target clear of its
@@ -434,6 +443,7 @@ class ActionParams:
     """
 
     stroke_mm: float | None = None
+    goal_margin_mm: float | None = 10.0
     stroke_fraction: float = 0.5
     pull_stroke_fraction: float = 0.75
     stroke_min_mm: float = 20.0
@@ -497,12 +507,16 @@ class ActionParams:
             )
         return None
 
-    def stroke_for(self, extent_mm: float, op: str = "push") -> float:
-        """Stroke in mm of operation ``op`` for a target ``extent_mm`` wide along the vector."""
+    def stroke_for(self, extent_mm: float, op: str = "push", goal_mm: float | None = None) -> float:
+        """Stroke in mm of operation ``op`` for a target ``extent_mm`` wide along the vector;
+        ``goal_mm``: the stroke the goal asks for (sim.actions.goal_travel_mm), None if unknown."""
         if self.stroke_mm is not None:
             return float(self.stroke_mm)
         fraction = self.pull_stroke_fraction if op == "pull" else self.stroke_fraction
-        return float(min(max(fraction * extent_mm, self.stroke_min_mm), self.stroke_max_mm))
+        stroke = fraction * extent_mm
+        if goal_mm is not None and self.goal_margin_mm is not None:
+            stroke = max(stroke, goal_mm + self.goal_margin_mm)
+        return float(min(max(stroke, self.stroke_min_mm), self.stroke_max_mm))
 
     def cups(self) -> tuple["CupLimits", ...]:
         """The cups, largest first, with what each holds (see CupLimits)."""

@@ -155,6 +155,7 @@ class Verifier:
     ):
         require_goal(task)
         self._own_world = world is None
+        self._travel = {}  # (op, direction, params) -> goal_travel_mm in the untouched world
         if world is not None and (task.target, tuple(task.static)) != (world.task.target, tuple(world.task.static)):
             raise BadValueError("the world was built for another task (target or static objects differ): build a World for this task")
         self.world = world if world is not None else World(scene, task, physics)
@@ -202,7 +203,7 @@ class Verifier:
         world = self.world
         world.reset()
         suggestion = dict(op=op, point=_tuple(point), vector=_tuple(vector))
-        planned = _actions.plan(world, op, point, vector, params)
+        planned = _actions.plan(world, op, point, vector, params, self._goal_travel(op, vector, params))
         if isinstance(planned, str):
             untouched = self.baseline
             return TrialResult(
@@ -232,9 +233,45 @@ class Verifier:
             let_go=record.let_go, wall_s=time.perf_counter() - start, **suggestion,
         )  # fmt: skip
 
+    def goal_before_contact(self, op: str, vector, actions: ActionParams | None = None) -> bool | None:
+        """True when the target, moved rigidly along the suggestion's motion in the untouched scene,
+        would have its goal exposed before it meets another object (:func:`sim.actions.goal_travel_mm`
+        finds a travel), False when not, None when ``op`` does not carry the target (a spatula, a
+        push that presses more than it slides) or the vector is no direction."""
+        params = actions if actions is not None else self.actions
+        direction = _unit(vector)
+        if direction is None or _actions.motion(self.world, op, direction) is None:
+            return None
+        self.world.reset()
+        return self._goal_travel(op, direction, params) is not None
+
+    def trial_order(self, suggestions) -> list[int]:
+        """Indices of ``suggestions`` ((op, vector) pairs) in the order to try them: as given, except
+        that those whose target would not reach its goal before meeting another object
+        (:meth:`goal_before_contact` False) go after the rest, in their order."""
+        return sorted(range(len(suggestions)), key=lambda i: self.goal_before_contact(*suggestions[i]) is False)
+
+    def _goal_travel(self, op: str, vector, params: ActionParams) -> float | None:
+        """:func:`sim.actions.goal_travel_mm` in the untouched world (it must be reset), once per
+        operation, direction and parameters: every trial starts from the same settled scene."""
+        direction = _unit(vector)
+        if direction is None:
+            return None  # no direction: the trial is refused before planning
+        key = (op, tuple(np.round(direction, 12)), params)
+        if key not in self._travel:
+            self._travel[key] = _actions.goal_travel_mm(self.world, self.check, op, direction, params)
+        return self._travel[key]
+
     def run(self, suggestions, actions: ActionParams | None = None) -> list[TrialResult]:
         """Trials of many suggestions, each an (op, point, vector) triple, in order."""
         return [self.trial(op, point, vector, actions) for op, point, vector in suggestions]
+
+
+def _unit(vector) -> np.ndarray | None:
+    """``vector`` (3,) scaled to length 1, or None when it is not a finite, non-zero direction."""
+    direction = np.asarray(vector, dtype=np.float64).reshape(-1)
+    length = float(np.linalg.norm(direction)) if direction.size == 3 and np.all(np.isfinite(direction)) else 0.0
+    return direction / length if length > 1e-12 else None
 
 
 def _step(world: World, n: int, on_step) -> None:

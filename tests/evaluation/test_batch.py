@@ -194,7 +194,8 @@ def test_result_fields_are_consistent(verified, generated_verified):
         for scene in evaluation.scenes:
             budget = evaluation.settings["budget"]
             for r in scene.ops.values():
-                assert r.top1_success == (r.rank == 1 and not r.adapted)
+                # top-1: the first candidate tried worked as transferred
+                assert r.top1_success == (r.success_with_fallback and r.trials == 1 and not r.adapted)
                 assert r.success_with_fallback == (r.rank is not None)
                 assert r.candidates <= 9 and r.trials <= budget
                 # beyond the candidates only by adapting: a plain success comes within them

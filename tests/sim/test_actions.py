@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from analogy.errors import BadValueError
-from sim import Verifier
+from sim import ActionParams, Verifier
 
 from .conftest import box, cylinder, floor, make
 
@@ -72,9 +72,46 @@ def test_pushing_the_middle_book_back_exposes_its_sides(three_books):
     scene, task = three_books
     with Verifier(scene, task) as verifier:
         result = verifier.trial("push", [0, 90, 75], [0, 0, -1])
+        by_fraction = verifier.trial("push", [0, 90, 75], [0, 0, -1], ActionParams(goal_margin_mm=None))
     assert result.success, result.reason
-    assert result.moved["Book"][0] == pytest.approx(75.0, abs=3.0)
+    # the goal asks for 70 mm (4 of the 8 rows of rays past the neighbours' 150 mm), plus the 10 mm margin
+    assert result.stroke_mm == 80.0 and result.moved["Book"][0] == pytest.approx(80.0, abs=3.0)
     assert max(result.moved["Left"][0], result.moved["Right"][0]) < 2.0
+    # without the goal's travel: half the book's 150 mm depth
+    assert by_fraction.stroke_mm == 75.0 and by_fraction.moved["Book"][0] == pytest.approx(75.0, abs=3.0)
+
+
+def test_goal_travel_is_the_shortest_rigid_motion_that_exposes_the_goal(three_books):
+    from sim.actions import goal_travel_mm
+    from sim.goal import clear_travel_m, goal_travel_m
+
+    scene, task = three_books
+    with Verifier(scene, task) as verifier:
+        world, check, params = verifier.world, verifier.check, verifier.actions
+        world.reset()
+        # a side is free once more than 3.5 of its 8 rows (18.75 mm each) are past the neighbours: > 65.6 mm
+        assert goal_travel_m(world, check, [0, 0, -1], 0.15, 0.005) == pytest.approx(0.070)
+        assert goal_travel_m(world, check, [0, 0, 1], 0.15, 0.005) == pytest.approx(0.070)
+        assert goal_travel_m(world, check, [0, 0, 1], 0.06, 0.005) is None  # not within 60 mm
+        # lifted: 4 of its 8 rows (22.5 mm each) above the neighbours' 180 mm tops once past 78.75 mm
+        assert goal_travel_m(world, check, [0, 1, 0], 0.075, 0.005) is None
+        assert goal_travel_m(world, check, [0, 1, 0], 0.15, 0.005) == pytest.approx(0.080)
+        # within the clear travel only: a side pushed into a neighbour reads as free once its rays
+        # start inside it (Bullet reports no ray that starts inside a shape)
+        assert clear_travel_m(world, [1, 0, 0], 0.15, 0.002) == pytest.approx(0.0, abs=1e-4)
+        assert clear_travel_m(world, [0, 0, 1], 0.15, 0.002) == pytest.approx(0.15)
+        assert goal_travel_mm(world, check, "pull", np.array([0.0, 0.0, 1.0]), params) == pytest.approx(70.0)
+        assert goal_travel_mm(world, check, "push", np.array([1.0, 0.0, 0.0]), params) is None  # into Right
+        assert goal_travel_mm(world, check, "spatula", np.array([0.0, 0.0, -1.0]), params) is None
+        # a push pressing down at 30 degrees slides the book along its level part: the stroke is longer
+        slanted = np.array([0.0, -0.5, -np.sqrt(0.75)])
+        assert goal_travel_mm(world, check, "push", slanted, params) == pytest.approx(70.0 / np.sqrt(0.75))
+        assert verifier.goal_before_contact("push", [-1, 0, 0]) is False
+        assert verifier.goal_before_contact("pull", [0, 0, 1]) is True
+        assert verifier.goal_before_contact("spatula", [0, 0, 1]) is None
+        # candidates whose motion runs into something are tried after the others, each group in order
+        order = verifier.trial_order([("push", [1, 0, 0]), ("pull", [0, 0, 1]), ("push", [-1, 0, 0]), ("spatula", [0, 0, 1])])
+        assert order == [1, 3, 0, 2]
 
 
 @pytest.mark.parametrize("shape, rolls", [("can", True), ("box", False)])

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from analogy.errors import AnalogyError, TaskFileError, BadValueError
-from sim import GoalAlreadyMetError, NoGoalError, UnstableSceneError, Verifier, World, geometry
+from sim import ActionParams, GoalAlreadyMetError, NoGoalError, UnstableSceneError, Verifier, World, geometry
 from sim.verify import verify
 from sim._bullet import p
 
@@ -178,6 +178,10 @@ def test_goal_check_parameters_change_the_verdict(wall_box):
     from sim import CheckParams
 
     scene, task = wall_box
-    with Verifier(scene, task, check=CheckParams(clearance_mm=80.0)) as verifier:
+    fraction_rule = ActionParams(goal_margin_mm=None)  # the stroke alone would follow the goal (below)
+    with Verifier(scene, task, check=CheckParams(clearance_mm=80.0), actions=fraction_rule) as verifier:
         result = verifier.trial("pull", [100, 50, 0], [1, 0, 0])  # 50 mm away from the wall: not 80
     assert not result.success and result.exposed["left"] == 0.0
+    with Verifier(scene, task, check=CheckParams(clearance_mm=80.0)) as verifier:
+        longer = verifier.trial("pull", [100, 50, 0], [1, 0, 0])  # the goal's travel sets the stroke
+    assert longer.success and longer.stroke_mm > result.stroke_mm, (longer.reason, longer.stroke_mm, result.stroke_mm)
