@@ -759,8 +759,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
     v = p.add_argument_group("physics verification (pybullet, headless)")
     v.add_argument("--verify", action="store_true",
-                   help="simulate each operation's candidates in rank order until one exposes the goal faces; "
-                        "exit 1 when no operation succeeds")
+                   help="simulate each operation's candidates in rank order until one exposes the goal faces "
+                        "(a push or pull whose target would meet something before its goal, moved along it, "
+                        "goes last); exit 1 when no operation succeeds")
     _ops_option(v, "verify")
     v.add_argument("--verify-all", action="store_true", help="simulate every candidate, not only until a success")
     v.add_argument("--budget", type=int, default=DEFAULTS.budget, metavar="N",

@@ -2,8 +2,11 @@
 
 Each baseline turns a problem into an ordered list of :class:`Action` per
 operation; the scene job simulates them in order until one succeeds, exactly
-as the analogy's candidates are walked, and records the same per-operation
-fields (top-1 = the first action, with fallback = any of them).
+as the analogy's candidates are walked (``fixed`` and ``random`` in the same
+order as the analogy's: an action whose target would meet something before
+its goal, moved rigidly along it, goes last; ``search`` keeps its sweep), and
+records the same per-operation fields (top-1 = the first action tried, with
+fallback = any of them).
 
 ``fixed``   one action per operation from a two-line rule, no knowledge:
             find the *open side*, the side face (front, back, left, right) with

@@ -203,7 +203,8 @@ class Verifier:
         world = self.world
         world.reset()
         suggestion = dict(op=op, point=_tuple(point), vector=_tuple(vector))
-        planned = _actions.plan(world, op, point, vector, params, self._goal_travel(op, vector, params))
+        automatic = params.stroke_mm is None and params.goal_margin_mm is not None
+        planned = _actions.plan(world, op, point, vector, params, self._goal_travel(op, vector, params) if automatic else None)
         if isinstance(planned, str):
             untouched = self.baseline
             return TrialResult(
@@ -253,11 +254,12 @@ class Verifier:
 
     def _goal_travel(self, op: str, vector, params: ActionParams) -> float | None:
         """:func:`sim.actions.goal_travel_mm` in the untouched world (it must be reset), once per
-        operation, direction and parameters: every trial starts from the same settled scene."""
+        operation, direction and longest stroke (all it reads of ``params``): every trial starts
+        from the same settled scene."""
         direction = _unit(vector)
         if direction is None:
             return None  # no direction: the trial is refused before planning
-        key = (op, tuple(np.round(direction, 12)), params)
+        key = (op, tuple(np.round(direction, 12)), params.stroke_max_mm)
         if key not in self._travel:
             self._travel[key] = _actions.goal_travel_mm(self.world, self.check, op, direction, params)
         return self._travel[key]
