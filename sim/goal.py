@@ -99,6 +99,31 @@ def face_rays(world: World, face: str, grid: int, clearance_m: float) -> tuple[n
     return points_m - inside * normal_now, points_m + clearance_m * normal_now
 
 
+#: pybullet's rayTestBatch takes at most this many rays per call.
+RAY_BATCH = 16384
+
+
+#: Shifts tested per ray batch by goal_travel_m: it stops at the first batch that reaches the goal.
+TRAVEL_CHUNK = 5
+
+
+def _ray_hits(world: World, starts: np.ndarray, ends: np.ndarray, mask: int = SCENE_MASK) -> list:
+    """pybullet's rayTestBatch results for the segments from each start to its end (m, world),
+    cast in batches of at most RAY_BATCH against the objects in ``mask``."""
+    hits = []
+    for lo in range(0, len(starts), RAY_BATCH):
+        hits += p.rayTestBatch(np.asarray(starts[lo:lo + RAY_BATCH]).tolist(), np.asarray(ends[lo:lo + RAY_BATCH]).tolist(),
+                               collisionFilterMask=mask, physicsClientId=world.client)
+    return hits
+
+
+def _any_hit(world: World, starts: np.ndarray, ends: np.ndarray, mask: int = SCENE_MASK) -> np.ndarray:
+    """(n,) bool: the segment from each start to its end (m, world) crosses an object in ``mask``,
+    cast both ways (a ray that starts inside a convex shape is not reported by Bullet)."""
+    hits = _ray_hits(world, np.concatenate([starts, ends]), np.concatenate([ends, starts]), mask)
+    return np.array([h[0] >= 0 for h in hits], dtype=bool).reshape(2, -1).any(axis=0)
+
+
 def face_samples(world: World, face: str, check: CheckParams, effectors: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """The exposure check's samples of one target face: (n, 3) points on the face (m, world)
     and (n,) bool, True where the sample is clear for ``check.clearance_mm``.
@@ -106,12 +131,8 @@ def face_samples(world: World, face: str, check: CheckParams, effectors: bool = 
     effectors: an effector in the world (fingertip, blade, the cup's stand-in) blocks too.
     """
     start, end = face_rays(world, face, check.grid, check.clearance_mm * M_PER_MM)
-    starts = np.concatenate([start, end]).tolist()
-    ends = np.concatenate([end, start]).tolist()
     mask = SCENE_MASK | GROUP_EFFECTOR if effectors else SCENE_MASK
-    hits = p.rayTestBatch(starts, ends, collisionFilterMask=mask, physicsClientId=world.client)
-    hit = np.array([h[0] >= 0 for h in hits]).reshape(2, -1).any(axis=0)
-    return start, ~hit
+    return start, ~_any_hit(world, start, end, mask)
 
 
 def exposed_fraction(world: World, face: str, check: CheckParams, effectors: bool = False) -> float:
@@ -123,32 +144,12 @@ def exposed_fraction(world: World, face: str, check: CheckParams, effectors: boo
     return float(1.0 - (~free).mean())
 
 
-#: pybullet's rayTestBatch takes at most this many rays per call.
-RAY_BATCH = 16384
-
-
-#: Shifts tested per ray batch by goal_travel_m: it stops at the first batch that reaches the goal.
-TRAVEL_CHUNK = 5
-
-
-def _any_hit(world: World, starts: np.ndarray, ends: np.ndarray) -> np.ndarray:
-    """(n,) bool: the segment from each start to its end (m, world) crosses another object, cast both
-    ways (a ray that starts inside a convex shape is not reported by Bullet)."""
-    both_from, both_to = np.concatenate([starts, ends]), np.concatenate([ends, starts])
-    hit = np.zeros(len(both_from), dtype=bool)
-    for lo in range(0, len(both_from), RAY_BATCH):
-        hits = p.rayTestBatch(both_from[lo:lo + RAY_BATCH].tolist(), both_to[lo:lo + RAY_BATCH].tolist(),
-                              collisionFilterMask=SCENE_MASK, physicsClientId=world.client)
-        hit[lo:lo + RAY_BATCH] = [h[0] >= 0 for h in hits]
-    return hit.reshape(2, -1).any(axis=0)
-
-
 def goal_travel_m(world: World, check: CheckParams, direction, longest_m: float, step_m: float) -> float | None:
     """The shortest travel (m, a multiple of ``step_m`` up to ``longest_m``) along ``direction``
     (unit, world) after which the target's goal faces would be exposed if the target moved rigidly
     that far from where it is now and nothing else moved; None when no such travel does it.
 
-    A geometric estimate (the automatic stroke, sim.actions.goal_stroke_mm; the order candidates
+    A geometric estimate (the automatic stroke, sim.actions.goal_travel_mm; the order candidates
     are tried in): the goal check's rays, shifted, against the other objects (effectors absent).
     """
     shifts = np.arange(1, int(np.floor(longest_m / step_m + 1e-9)) + 1) * step_m
@@ -189,10 +190,7 @@ def clear_travel_m(world: World, direction, longest_m: float, inset_m: float) ->
     starts = inside_m - RAY_START_INSIDE_M * direction[None]
     length_m = longest_m + lead_m
     ends = starts + length_m[:, None] * direction[None]
-    hits = []
-    for lo in range(0, len(starts), RAY_BATCH):
-        hits += p.rayTestBatch(starts[lo:lo + RAY_BATCH].tolist(), ends[lo:lo + RAY_BATCH].tolist(),
-                               collisionFilterMask=SCENE_MASK, physicsClientId=world.client)
+    hits = _ray_hits(world, starts, ends)
     clear = [h[2] * length - lead for h, length, lead in zip(hits, length_m, lead_m) if h[0] >= 0]
     return float(min(max(0.0, min(clear, default=longest_m)), longest_m))
 

@@ -155,7 +155,7 @@ class Verifier:
     ):
         require_goal(task)
         self._own_world = world is None
-        self._travel = {}  # (op, direction, params) -> goal_travel_mm in the untouched world
+        self._travel = {}  # (op, direction, longest stroke) -> goal_travel_mm in the untouched world
         if world is not None and (task.target, tuple(task.static)) != (world.task.target, tuple(world.task.static)):
             raise BadValueError("the world was built for another task (target or static objects differ): build a World for this task")
         self.world = world if world is not None else World(scene, task, physics)
