@@ -262,6 +262,9 @@ def _print_trials(verified) -> None:
         how = f"  ({t.adaptation.describe()})" if t.adapted else ""
         print(f"  {mark} rank {t.candidate.rank:<{ranks}} {t.op:<8} {source:<{width}} {t.candidate.rotation:<{rotations}} "
               f"{lengths_in_unit(t.result.reason, unit)}{how}")
+    if verified.repeats:
+        repeated = ", ".join(f"{r.op} rank {r.rank} (= rank {r.same_as})" for r in verified.repeats)
+        print(f"  not simulated again, the same suggestion as an earlier trial: {repeated}")
     print("result:")
     for op in verified.ops:
         trial = verified.first_success[op]
@@ -766,7 +769,8 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("--verify-all", action="store_true", help="simulate every candidate, not only until a success")
     v.add_argument("--budget", type=int, default=DEFAULTS.budget, metavar="N",
                    help="most trials per operation: the candidates in rank order, then adaptations of the failed "
-                        f"ones (point moved, vector tilted, stroke changed) (default {DEFAULTS.budget})")
+                        f"ones (point moved, vector tilted, stroke changed); a suggestion already simulated is not "
+                        f"simulated again and costs none (default {DEFAULTS.budget})")
     v.add_argument("--no-adapt", action="store_true", help="try the candidates as transferred only, no adaptation")
     v.add_argument("--render", metavar="DIR", help="write before/after PNGs of every trial into DIR")
     v.add_argument("--save", action="store_true",
@@ -871,8 +875,8 @@ def build_parser() -> argparse.ArgumentParser:
                         "fixed (a two-line rule), random (--budget random actions per operation), search (a dense "
                         "sweep of a few hundred actions: can the operation work at all?); e.g. fixed,random,search")
     p.add_argument("--budget", type=int, default=DEFAULTS.budget, metavar="N",
-                   help="most trials per operation for the analogy (its candidates, then adaptations of the failed "
-                        f"ones), and the random baseline's samples (default {DEFAULTS.budget})")
+                   help="most trials per operation for the analogy (its distinct candidates, then adaptations of the "
+                        f"failed ones), and the random baseline's samples (default {DEFAULTS.budget})")
     p.add_argument("--no-adapt", action="store_true", help="try the candidates as transferred only, no adaptation")
     p.add_argument("--workers", type=int, default=1, metavar="N", help="worker processes (default 1)")
     p.add_argument("--executor", choices=("local", "dask"), default="local",

@@ -25,7 +25,7 @@ from .stats import Rate
 CSV_COLUMNS: tuple[str, ...] = (
     "scene", "family", "path", "target", "op", "method", "top1_success", "success_with_fallback", "rank", "trials",
     "seconds", "top1_source", "top1_example_id", "top1_rotation", "top1_score", "top1_suggested", "candidates",
-    "success_source", "knowledge", "error", "error_type",
+    "repeated", "success_source", "knowledge", "error", "error_type",
 )  # fmt: skip
 #: Columns of the Markdown scene table.
 MD_COLUMNS: tuple[str, ...] = (
@@ -44,7 +44,8 @@ def _flat_row(s: SceneResult, op: str, method: str = "analogy") -> dict:
         "top1_success": r.top1_success, "success_with_fallback": r.success_with_fallback, "rank": r.rank,
         "trials": r.trials, "seconds": round(r.seconds, 6), "top1_source": r.top1_source,
         "top1_example_id": r.top1_example_id, "top1_rotation": r.top1_rotation, "top1_score": r.top1_score,
-        "top1_suggested": r.top1_suggested, "candidates": r.candidates, "success_source": r.success_source,
+        "top1_suggested": r.top1_suggested, "candidates": r.candidates, "repeated": r.repeated,
+        "success_source": r.success_source,
         "knowledge": s.knowledge, "error": s.error, "error_type": s.error_type,
     }  # fmt: skip
 

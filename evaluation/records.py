@@ -27,6 +27,8 @@ class OpResult:
                   (source scene name, example id, rotation name, score); None without candidates
     top1_suggested : whether the rank-1 candidate has a suggestion for this operation
     candidates  : candidates with a suggestion for this operation (at most top_scenes x top_rotations)
+    repeated    : of those, how many were not simulated because an earlier trial had simulated the
+                  same suggestion (pipeline.verify); they cost no trial
     success_source : source scene name of the candidate that succeeded, None if none
     adapted     : the success was an adaptation of a failed candidate (pipeline.adapting)
     """
@@ -42,6 +44,7 @@ class OpResult:
     top1_score: float | None = None
     top1_suggested: bool = False
     candidates: int = 0
+    repeated: int = 0
     success_source: str | None = None
     adapted: bool = False
 
@@ -62,6 +65,7 @@ class OpResult:
             top1_score=self.top1_score,
             top1_suggested=self.top1_suggested,
             candidates=self.candidates,
+            repeated=self.repeated,
             success_source=self.success_source,
             adapted=self.adapted,
         )

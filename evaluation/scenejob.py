@@ -127,6 +127,7 @@ def _scene(job: SceneJob, knowledge: Knowledge, settings: Settings) -> SceneResu
         ops[op] = dataclasses.replace(
             choice, top1_success=first is not None and first is trials[0], success_with_fallback=first is not None,
             rank=rank, trials=len(trials), seconds=sum((t.result.wall_s for t in trials), 0.0),
+            repeated=sum(r.op == op for r in verified.repeats),
             success_source=None if first is None else first.candidate.example.scene,
             adapted=first is not None and first.adapted,
         )  # fmt: skip

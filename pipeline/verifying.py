@@ -7,6 +7,11 @@ a push or pull whose target, moved rigidly along it, would meet another object
 before its goal is exposed goes after the others (:func:`_trial_order`).
 The suggestion simulated is the candidate's point moved onto the target's
 mesh (``surface_point``) with its vector. Every trial made is kept, in order.
+A suggestion already simulated for the same operation (the same point, vector
+and stroke: mirror-image rotations of a centred point often give one) is not
+simulated again and costs no budget: a trial is deterministic, so it would only
+repeat the result (``repeats`` says which candidate repeated which; an adapted
+variant that repeats an earlier trial is skipped the same way).
 :func:`check_taught` runs the same trials on a taught example's own scene
 (``teach --verify``). pybullet is imported only when a world is built.
 """
@@ -73,6 +78,22 @@ class Trial:
 
 
 @dataclass(frozen=True)
+class Repeat:
+    """A candidate not simulated because its suggestion for ``op`` is that of the trial of rank ``same_as``."""
+
+    op: str
+    rank: int
+    same_as: int
+
+
+#: Two suggestions are the same when their points lie within this many mm of each other (and their
+#: unit vectors within SAME_DIRECTION, their strokes equal): far below what a trial resolves (its
+#: poses are rounded to 1e-6 m), well above the rounding noise of a rotated, rescaled point.
+SAME_POINT_MM = 1e-6
+SAME_DIRECTION = 1e-9
+
+
+@dataclass(frozen=True)
 class VerifiedSolution:
     """A solution with its trials; ``first_success`` maps op -> Trial or None."""
 
@@ -81,6 +102,7 @@ class VerifiedSolution:
     trials: tuple[Trial, ...]
     first_success: dict = field(default_factory=dict)
     images: tuple[Path, ...] = ()
+    repeats: tuple["Repeat", ...] = ()
 
     @property
     def any_success(self) -> bool:
@@ -153,14 +175,22 @@ def verify(
     spent = {op: 0 for op in ops}
     images: list[Path] = []
     pictures: list = []
+    repeats: list[Repeat] = []
+    simulated: list[_Simulated] = []
     with open_verifier(problem, solution.target, actions, check) as verifier:
         jobs = [(c, op) for op in ops for c in _trial_order(verifier, op, solution.candidates)]
+        mm_per_unit = verifier.world.scale * 1000.0
 
-        def run(candidate, op, point, vector, params=None, adaptation=None) -> Trial:
+        def run(candidate, op, point, vector, params=None, adaptation=None) -> Trial | None:
+            """The trial of the suggestion, or None when an earlier trial simulated the same one."""
+            stroke = (params or verifier.actions).stroke_mm
+            if _earlier(simulated, op, point, vector, stroke, mm_per_unit) is not None:
+                return None
             recorder = None if folder is None and record is None else _recorder()
             result = verifier.trial(op, point, vector, params, recorder=recorder)
             trial = Trial(candidate, op, result, adaptation)
             trials.append(trial)
+            simulated.append(_Simulated(*_suggestion(op, point, vector, stroke), trial))
             if record is not None:
                 record(verifier, trial, recorder)
             if folder is not None:
@@ -170,11 +200,16 @@ def verify(
 
         for done, (candidate, op) in enumerate(jobs, start=1):
             if (first[op] is None or verify_all) and (budget is None or spent[op] < budget):
-                spent[op] += 1
                 s = candidate.suggestions[op]
-                trial = run(candidate, op, s.surface_point, s.vector, _with_stroke(verifier.actions, s.stroke_mm))
-                if trial.result.success and first[op] is None:
-                    first[op] = trial
+                params = _with_stroke(verifier.actions, s.stroke_mm)
+                same = _earlier(simulated, op, s.surface_point, s.vector, params.stroke_mm, mm_per_unit)
+                if same is not None:
+                    repeats.append(Repeat(op, candidate.rank, same.candidate.rank))
+                else:
+                    spent[op] += 1
+                    trial = run(candidate, op, s.surface_point, s.vector, params)
+                    if trial.result.success and first[op] is None:
+                        first[op] = trial
             if progress is not None:
                 progress(done, len(jobs))
         if adapt and not verify_all:
@@ -185,7 +220,38 @@ def verify(
                     first[op] = _adapt(problem, solution, op, failed, verifier, left, run)
         if len(pictures) > 1:
             images.append(_sheet([image for _, image in pictures], folder / f"{solution.scene.name}-trials.png"))
-    return VerifiedSolution(solution, ops, tuple(trials), first, tuple(images))
+    return VerifiedSolution(solution, ops, tuple(trials), first, tuple(images), tuple(repeats))
+
+
+@dataclass(frozen=True)
+class _Simulated:
+    """What a trial simulated: op, point (3,) scene units, unit vector (3,), stroke asked for (mm, None =
+    automatic), and the trial."""
+
+    op: str
+    point: np.ndarray
+    direction: np.ndarray
+    stroke_mm: float | None
+    trial: Trial
+
+
+def _suggestion(op: str, point, vector, stroke_mm) -> tuple:
+    point = np.asarray(point, dtype=np.float64)
+    vector = np.asarray(vector, dtype=np.float64)
+    length = float(np.linalg.norm(vector))
+    return op, point, vector / length if np.isfinite(length) and length > 0 else vector, stroke_mm
+
+
+def _earlier(simulated: list, op: str, point, vector, stroke_mm, mm_per_unit: float) -> Trial | None:
+    """The first trial in ``simulated`` (:class:`_Simulated`) of the same suggestion: the same op and
+    stroke asked for, the point within SAME_POINT_MM, the unit vector within SAME_DIRECTION; or None."""
+    op, point, direction, stroke_mm = _suggestion(op, point, vector, stroke_mm)
+    for done in simulated:
+        if (done.op == op and done.stroke_mm == stroke_mm
+                and np.linalg.norm(done.point - point) * mm_per_unit <= SAME_POINT_MM
+                and np.linalg.norm(done.direction - direction) <= SAME_DIRECTION):
+            return done.trial
+    return None
 
 
 def _trial_order(verifier, op: str, candidates) -> list[Candidate]:
@@ -230,6 +296,8 @@ def _adapt(problem, solution: Solution, op: str, failed: list, verifier, left: i
                 stroke = candidate.suggestions[op].stroke_mm  # a learned stroke stays unless changed
             actions = _with_stroke(params, stroke)
             trial = run(candidate, op, variant.point, variant.vector, actions, variant.adaptation)
+            if trial is None:
+                continue  # the same suggestion as an earlier trial: no new information, no budget
             spent += 1
             if trial.result.success:
                 return trial
@@ -346,7 +414,9 @@ def _sheet(images, path: Path) -> Path:
 def verified_to_dict(verified: VerifiedSolution) -> dict:
     """solution_to_dict plus per-candidate ``verification``, the ``trials`` in order and the ``result``.
 
-    A candidate's ``verification`` holds the trial of its suggestion as transferred. Adapted trials
+    A candidate's ``verification`` holds the trial of its suggestion as transferred; a candidate whose
+    suggestion was not simulated again because an earlier trial had simulated the same one has
+    ``same_as`` instead: op -> the rank of that trial's candidate. Adapted trials
     (:mod:`pipeline.adapting`) appear only in ``trials``, each with ``adapted`` (what changed), the
     ``point`` and ``vector`` simulated and its whole ``verification`` record.
     """
@@ -355,6 +425,8 @@ def verified_to_dict(verified: VerifiedSolution) -> dict:
     for trial in verified.trials:
         if not trial.adapted:
             by_rank[trial.candidate.rank].setdefault("verification", {})[trial.op] = trial.result.to_dict()
+    for repeat in verified.repeats:
+        by_rank[repeat.rank].setdefault("same_as", {})[repeat.op] = repeat.same_as
     data["trials"] = [_trial_dict(t) for t in verified.trials]
     data["result"] = {}
     for op in verified.ops:

@@ -210,3 +210,20 @@ def test_render_into_a_file_is_refused_before_anything_is_simulated(capsys, kb, 
     code, out, err = cli(capsys, "solve", SCENES / "bread.obj", "--kb", kb, "--verify", "--render", taken)
     assert code == 2 and out == ""
     assert err.startswith("error: cannot write images into") and len(err.strip().splitlines()) == 1
+
+
+def test_solve_verify_all_names_the_repeated_suggestions(capsys):
+    """Mirror-image rotations of books-shelf's centred pull repeat a suggestion: simulated once, named."""
+    code, out, err = cli(capsys, "solve", SCENES / "books-shelf.toml", "--verify", "--verify-all", "--ops", "pull",
+                         "--quiet")
+    assert code == 0, err
+    line = next(x for x in out.splitlines() if "not simulated again" in x)
+    repeated = [int(r) for r in line.split(":", 1)[1].replace("pull rank", "").replace("(= rank", "").replace(")", "")
+                .replace(",", " ").split()]
+    pairs = list(zip(repeated[::2], repeated[1::2]))
+    trial_ranks = [int(x.split()[2]) for x in out.splitlines() if x.strip().startswith(("ok", "FAIL"))]
+    assert pairs and all(r not in trial_ranks and same in trial_ranks for r, same in pairs)
+    code, out, err = cli(capsys, "solve", SCENES / "books-shelf.toml", "--verify", "--verify-all", "--ops", "pull",
+                         "--json")
+    same_as = {c["rank"]: c["same_as"]["pull"] for c in json.loads(out)["candidates"] if "same_as" in c}
+    assert same_as == dict(pairs)

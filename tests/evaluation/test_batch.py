@@ -204,7 +204,8 @@ def test_result_fields_are_consistent(verified, generated_verified):
                     assert r.trials >= 1 and r.success_source is not None
                 if r.candidates and scene.error is None:
                     assert r.trials >= 1  # fallback tries until success, the budget or the variants run out
-                    assert r.success_with_fallback or r.trials >= r.candidates
+                    assert r.success_with_fallback or r.trials >= r.candidates - r.repeated
+                assert 0 <= r.repeated < max(r.candidates, 1)  # the first of equal suggestions runs
 
 
 def test_verified_shipped_scenes(verified):

@@ -1,7 +1,9 @@
-"""The order verify tries candidates in: rank order, those whose target's motion meets something before the goal last."""
+"""The order verify tries candidates in (rank order, those whose target's motion meets something before
+the goal last), and suggestions it does not simulate twice."""
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 import pipeline
@@ -27,9 +29,10 @@ def test_candidates_whose_motion_meets_something_first_are_tried_last(bread_bin)
             ranked = [c for c in solution.candidates if c.suggestions.get(op) is not None]
             blocked = [verifier.goal_before_contact(op, c.suggestions[op].vector) is False for c in ranked]
             expected = [c.rank for c, b in zip(ranked, blocked) if not b] + [c.rank for c, b in zip(ranked, blocked) if b]
+            repeated = {r.rank for r in verified.repeats if r.op == op}
             tried = [t.candidate.rank for t in verified.trials if t.op == op]
-            assert tried == expected  # every candidate once, the two groups each in rank order
-            moved += tried != [c.rank for c in ranked]
+            assert tried == [rank for rank in expected if rank not in repeated]  # the two groups each in rank order
+            moved += tried != [c.rank for c in ranked if c.rank not in repeated]
     assert moved  # the scene does show the reordering
 
 
@@ -39,3 +42,40 @@ def test_the_first_candidate_tried_is_the_eval_top1(bread_bin):
     first = verified.first_success["pull"]
     pulls = [t for t in verified.trials if t.op == "pull"]
     assert first is pulls[0] and first.candidate.rank != 1  # the pull toward the open side, ranked second
+
+
+def _same_suggestion(a, b, op: str) -> bool:
+    sa, sb = a.suggestions[op], b.suggestions[op]
+    return bool(np.allclose(sa.surface_point, sb.surface_point, rtol=0, atol=1e-9)
+                and np.allclose(sa.vector / np.linalg.norm(sa.vector), sb.vector / np.linalg.norm(sb.vector), atol=1e-9)
+                and sa.stroke_mm == sb.stroke_mm)
+
+
+def test_a_suggestion_already_simulated_is_not_simulated_again(bread_bin):
+    problem, solution = bread_bin
+    verified = pipeline.verify(problem, solution, ops=["pull", "push"], budget=None, adapt=False, verify_all=True)
+    assert verified.repeats  # mirror-image rotations of a centred point: the scene has some
+    by_rank = {c.rank: c for c in solution.candidates}
+    trial_of = {(t.op, t.candidate.rank): t for t in verified.trials}
+    for r in verified.repeats:
+        assert (r.op, r.rank) not in trial_of and (r.op, r.same_as) in trial_of  # repeats one that ran
+        assert _same_suggestion(by_rank[r.rank], by_rank[r.same_as], r.op)
+    for op in ("pull", "push"):  # and every distinct suggestion ran once
+        ran = [by_rank[t.candidate.rank] for t in verified.trials if t.op == op]
+        assert not any(_same_suggestion(a, b, op) for i, a in enumerate(ran) for b in ran[:i])
+    # the JSON says which trial a candidate repeats instead of a verification of its own
+    data = pipeline.verified_to_dict(verified)
+    for r in verified.repeats:
+        candidate = next(c for c in data["candidates"] if c["rank"] == r.rank)
+        assert candidate["same_as"][r.op] == r.same_as and r.op not in candidate.get("verification", {})
+
+
+def test_repeats_cost_no_budget(bread_bin):
+    """With a budget of as many trials as there are distinct pulls, every distinct pull runs."""
+    problem, solution = bread_bin
+    everything = pipeline.verify(problem, solution, ops=["pull"], budget=None, adapt=False, verify_all=True)
+    distinct = [t.candidate.rank for t in everything.trials]
+    assert everything.repeats and len(distinct) < sum(c.suggestions.get("pull") is not None for c in solution.candidates)
+    budgeted = pipeline.verify(problem, solution, ops=["pull"], budget=len(distinct), adapt=False, verify_all=True)
+    assert [t.candidate.rank for t in budgeted.trials] == distinct
+    assert [t.result.to_dict() for t in budgeted.trials] == [t.result.to_dict() for t in everything.trials]
