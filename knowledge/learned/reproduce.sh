@@ -2,7 +2,7 @@
 # Rebuild knowledge/learned/seed-1000.toml: what `analogy learn` makes of 60 generated training scenes
 # (all six families, training seed 1000: never used for a reported test figure), solved with the
 # taught examples only (knowledge/examples/*.toml); where the analogy fails an operation, the search
-# sweep explores it (--explore). Run from anywhere; takes about 28 minutes on 2 idle cores.
+# sweep explores it (--explore). Run from anywhere; takes about 25 minutes on 2 idle cores.
 #   bash knowledge/learned/reproduce.sh [ANALOGY]      (ANALOGY: the analogy command, default "analogy")
 set -euo pipefail
 HERE="$(cd "$(dirname "$0")" && pwd)"
