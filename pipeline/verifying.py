@@ -95,7 +95,8 @@ SAME_DIRECTION = 1e-9
 
 @dataclass(frozen=True)
 class VerifiedSolution:
-    """A solution with its trials; ``first_success`` maps op -> Trial or None."""
+    """A solution with its trials; ``first_success`` maps op -> Trial or None; ``repeats`` the
+    candidates not simulated because an earlier trial had simulated the same suggestion."""
 
     solution: Solution
     ops: tuple[str, ...]
