@@ -79,3 +79,18 @@ def test_repeats_cost_no_budget(bread_bin):
     budgeted = pipeline.verify(problem, solution, ops=["pull"], budget=len(distinct), adapt=False, verify_all=True)
     assert [t.candidate.rank for t in budgeted.trials] == distinct
     assert [t.result.to_dict() for t in budgeted.trials] == [t.result.to_dict() for t in everything.trials]
+
+
+def test_only_the_same_op_point_direction_and_stroke_is_a_repeat():
+    """_earlier: a repeat is the same op, point (within SAME_POINT_MM), direction (any length) and stroke."""
+    from pipeline.verifying import SAME_POINT_MM, _earlier, _Simulated, _suggestion
+
+    ran = _Simulated(*_suggestion("pull", [0.1, 0.2, 0.3], [0.0, 2.0, 0.0], None), trial="first")
+    mm_per_unit = 1000.0  # a scene in metres
+    near = SAME_POINT_MM / mm_per_unit / 2
+    assert _earlier([ran], "pull", [0.1 + near, 0.2, 0.3], [0.0, 5.0, 0.0], None, mm_per_unit) == "first"
+    assert _earlier([ran], "pull", [0.1 + 1e-6, 0.2, 0.3], [0.0, 1.0, 0.0], None, mm_per_unit) is None  # 1 um away
+    assert _earlier([ran], "push", [0.1, 0.2, 0.3], [0.0, 1.0, 0.0], None, mm_per_unit) is None
+    assert _earlier([ran], "pull", [0.1, 0.2, 0.3], [0.0, 1.0, 1e-6], None, mm_per_unit) is None
+    assert _earlier([ran], "pull", [0.1, 0.2, 0.3], [0.0, 1.0, 0.0], 80.0, mm_per_unit) is None
+    assert _earlier([], "pull", [0.1, 0.2, 0.3], [0.0, 1.0, 0.0], None, mm_per_unit) is None
