@@ -18,15 +18,14 @@ scenes every row failed). Prints Markdown.
 
 from __future__ import annotations
 
+import argparse
 import json
 import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from evaluation.stats import rate_of  # noqa: E402
-
-OPS = ("push", "pull", "spatula")
+from generalization_table import OPS, _cell  # noqa: E402  (the same cells as the other tables)
 
 
 def _methods(scene: dict) -> dict:
@@ -40,28 +39,19 @@ def _any(results: dict, key: str) -> bool:
     return any((r or {}).get(key) is True for r in results.values())
 
 
-def _cell(k: int, n: int) -> str:
-    r = rate_of(k, n)
-    return f"{k}/{n} {100 * k / n:.0f}% [{100 * r.lo:.0f}-{100 * r.hi:.0f}%]" if n else "-"
-
-
 def _scenes(path: str) -> dict:
     return {s["scene"]: s for s in json.loads(Path(path).read_text())["scenes"]}
 
 
 def main(argv: list[str]) -> int:
-    args = list(argv)
-    if "--universe" not in args:
-        print(__doc__, file=sys.stderr)
-        return 2
-    universe = set(_scenes(args.pop(args.index("--universe") + 1)))
-    args.remove("--universe")
-    proofs = []
-    if "--proof" in args:
-        at = args.index("--proof")
-        proofs, args = args[at + 1:], args[:at]
-    rows = [(label, _scenes(path)) for label, _, path in (a.partition("=") for a in args)]
-    runs = [scenes for _, scenes in rows] + [_scenes(p) for p in proofs]
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--universe", required=True, metavar="FILE", help="the run whose scenes are counted")
+    parser.add_argument("rows", nargs="*", metavar="LABEL=FILE", help="a row per run: its analogy and baselines")
+    parser.add_argument("--proof", nargs="*", default=[], metavar="FILE", help="runs used only as proof")
+    args = parser.parse_args(argv)
+    universe = set(_scenes(args.universe))
+    rows = [(label, _scenes(path)) for label, _, path in (a.partition("=") for a in args.rows)]
+    runs = [scenes for _, scenes in rows] + [_scenes(p) for p in args.proof]
     feasible, searched = set(), set()
     for scenes in runs:
         for name, scene in scenes.items():

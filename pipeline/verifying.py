@@ -30,7 +30,7 @@ from analogy.constants import DEFAULTS
 from analogy.errors import BadValueError
 from analogy.examples import OPERATIONS, Example, Operation, example_of
 from analogy.solve import Candidate, Solution, json_vector, solution_to_dict, suggestions_on_mesh
-from sim.params import ActionParams, CheckParams, PhysicsParams
+from sim.params import MM_PER_M, ActionParams, CheckParams, PhysicsParams
 
 from .adapting import Adaptation, variants
 from .problem import Problem
@@ -180,13 +180,15 @@ def verify(
     simulated: list[_Simulated] = []
     with open_verifier(problem, solution.target, actions, check) as verifier:
         jobs = [(c, op) for op in ops for c in _trial_order(verifier, op, solution.candidates)]
-        mm_per_unit = verifier.world.scale * 1000.0
+        mm_per_unit = verifier.world.scale * MM_PER_M
 
-        def run(candidate, op, point, vector, params=None, adaptation=None) -> Trial | None:
-            """The trial of the suggestion, or None when an earlier trial simulated the same one."""
+        def run(candidate, op, point, vector, params=None, adaptation=None) -> tuple[Trial, bool]:
+            """(the trial of the suggestion, True), or (the earlier trial that simulated the same
+            suggestion, False) without simulating it again."""
             stroke = (params or verifier.actions).stroke_mm
-            if _earlier(simulated, op, point, vector, stroke, mm_per_unit) is not None:
-                return None
+            same = _earlier(simulated, op, point, vector, stroke, mm_per_unit)
+            if same is not None:
+                return same, False
             recorder = None if folder is None and record is None else _recorder()
             result = verifier.trial(op, point, vector, params, recorder=recorder)
             trial = Trial(candidate, op, result, adaptation)
@@ -197,18 +199,16 @@ def verify(
             if folder is not None:
                 pictures.append(_render(verifier, trial, recorder, folder, verifier.check))
                 images.append(pictures[-1][0])
-            return trial
+            return trial, True
 
         for done, (candidate, op) in enumerate(jobs, start=1):
             if (first[op] is None or verify_all) and (budget is None or spent[op] < budget):
                 s = candidate.suggestions[op]
-                params = _with_stroke(verifier.actions, s.stroke_mm)
-                same = _earlier(simulated, op, s.surface_point, s.vector, params.stroke_mm, mm_per_unit)
-                if same is not None:
-                    repeats.append(Repeat(op, candidate.rank, same.candidate.rank))
+                trial, new = run(candidate, op, s.surface_point, s.vector, _with_stroke(verifier.actions, s.stroke_mm))
+                if not new:
+                    repeats.append(Repeat(op, candidate.rank, trial.candidate.rank))
                 else:
                     spent[op] += 1
-                    trial = run(candidate, op, s.surface_point, s.vector, params)
                     if trial.result.success and first[op] is None:
                         first[op] = trial
             if progress is not None:
@@ -296,8 +296,8 @@ def _adapt(problem, solution: Solution, op: str, failed: list, verifier, left: i
             if stroke is None:
                 stroke = candidate.suggestions[op].stroke_mm  # a learned stroke stays unless changed
             actions = _with_stroke(params, stroke)
-            trial = run(candidate, op, variant.point, variant.vector, actions, variant.adaptation)
-            if trial is None:
+            trial, new = run(candidate, op, variant.point, variant.vector, actions, variant.adaptation)
+            if not new:
                 continue  # the same suggestion as an earlier trial: no new information, no budget
             spent += 1
             if trial.result.success:
