@@ -26,7 +26,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from analogy.frames import FACE_INDEX, scene_normals
-from analogy.oriented import scene_box
 
 from . import geometry
 from ._bullet import p
@@ -83,7 +82,7 @@ def face_rays(world: World, face: str, grid: int, clearance_m: float) -> tuple[n
     normal = scene_normals(world.scene.up)[FACE_INDEX[face]]
     axis = int(np.flatnonzero(normal)[0])
     sign = int(normal[axis])
-    box = scene_box(world.scene, body.name)
+    box = world.box(body)
     if box.aligned:
         points = geometry.face_grid(body.lower, body.upper, axis, sign, grid)  # scene units, file pose
         half = body.half_size
@@ -177,7 +176,7 @@ def clear_travel_m(world: World, direction, longest_m: float, inset_m: float) ->
     behind its surface along ``direction`` is measured from where the surface is."""
     body = world.target
     rotation, t = world.pose(body)
-    box = scene_box(world.scene, body.name)
+    box = world.box(body)
     lower, upper = box.local.lower, box.local.upper
     grid = np.concatenate([geometry.face_grid(lower, upper, axis, sign, 4) for axis in range(3) for sign in (-1, 1)])
     inset = np.minimum(inset_m / world.scale, 0.5 * (upper - lower))  # scene units
