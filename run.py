@@ -764,7 +764,8 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("--verify", action="store_true",
                    help="simulate each operation's candidates in rank order until one exposes the goal faces "
                         "(a push or pull whose target would meet something before its goal, moved along it, "
-                        "goes last); exit 1 when no operation succeeds")
+                        "or a pull whose cup could not carry the target's weight and acceleration, goes last); "
+                        "exit 1 when no operation succeeds")
     _ops_option(v, "verify")
     v.add_argument("--verify-all", action="store_true", help="simulate every candidate, not only until a success")
     v.add_argument("--budget", type=int, default=DEFAULTS.budget, metavar="N",

@@ -150,7 +150,7 @@ def _baselines(problem, fractions, settings: Settings) -> dict:
             for op in settings.ops:
                 actions = baseline_actions(name, problem.scene, problem.target, fractions, op, settings.budget, longest)
                 if name != "search":  # tried in the analogy's order; the sweep keeps its own
-                    actions = [actions[i] for i in verifier.trial_order([(a.op, a.vector) for a in actions])]
+                    actions = [actions[i] for i in verifier.trial_order([(a.op, a.point, a.vector) for a in actions])]
                 out[name][op] = run_actions(verifier, actions)
     return out
 

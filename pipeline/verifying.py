@@ -4,7 +4,8 @@
 builds the scene's world once, and for each operation walks the candidates in
 rank order until one succeeds (or simulates all of them with ``verify_all``);
 a push or pull whose target, moved rigidly along it, would meet another object
-before its goal is exposed goes after the others (:func:`_trial_order`).
+before its goal is exposed, and a pull whose cup could not carry the target's
+weight and the stroke's acceleration, go after the others (:func:`_trial_order`).
 The suggestion simulated is the candidate's point moved onto the target's
 mesh (``surface_point``) with its vector. Every trial made is kept, in order.
 A suggestion already simulated for the same operation (the same point, vector
@@ -257,10 +258,12 @@ def _earlier(simulated: list, op: str, point, vector, stroke_mm, mm_per_unit: fl
 
 def _trial_order(verifier, op: str, candidates) -> list[Candidate]:
     """The candidates with a suggestion for ``op``, in the order they are tried: rank order, except
-    that those whose target would not reach its goal before meeting another object, moved rigidly
-    along the suggestion (:meth:`sim.verify.Verifier.goal_before_contact`: False), go after the rest."""
+    that those predicted to fail go after the rest (:meth:`sim.verify.Verifier.trial_order`): the
+    target, moved rigidly along the suggestion, would meet another object before its goal is exposed,
+    or a pull's cup could not carry its weight and the stroke's acceleration."""
     usable = [c for c in candidates if c.suggestions.get(op) is not None]
-    return [usable[i] for i in verifier.trial_order([(op, c.suggestions[op].vector) for c in usable])]
+    triples = [(op, c.suggestions[op].surface_point, c.suggestions[op].vector) for c in usable]
+    return [usable[i] for i in verifier.trial_order(triples)]
 
 
 def _with_stroke(params, stroke_mm):

@@ -246,11 +246,31 @@ class Verifier:
         self.world.reset()
         return self._goal_travel(op, direction, params) is not None
 
+    def cup_overloaded(self, op: str, point, vector, actions: ActionParams | None = None) -> bool | None:
+        """For a pull: True when the cup its plan picks could not carry even the target's weight and the
+        stroke's acceleration (:func:`sim.actions.cup_start_utilisation` over 1; a bread slice lifted by
+        a 10 mm cup), False when it could; None for a push or spatula or a pull that cannot be planned."""
+        if op != "pull":
+            return None
+        params = actions if actions is not None else self.actions
+        op, point, vector = _actions.check_suggestion(op, point, vector)
+        self.world.reset()
+        planned = _actions.plan(self.world, op, point, vector, params)
+        if isinstance(planned, str):
+            return None
+        return _actions.cup_start_utilisation(planned, self.world.target.mass, self.world.up, params) > 1.0
+
     def trial_order(self, suggestions) -> list[int]:
-        """Indices of ``suggestions`` ((op, vector) pairs) in the order to try them: as given, except
-        that those whose target would not reach its goal before meeting another object
-        (:meth:`goal_before_contact` False) go after the rest, in their order."""
-        return sorted(range(len(suggestions)), key=lambda i: self.goal_before_contact(*suggestions[i]) is False)
+        """Indices of ``suggestions`` ((op, point, vector) triples) in the order to try them: as given,
+        except that those predicted to fail go after the rest, in their order: the target would not
+        reach its goal before meeting another object (:meth:`goal_before_contact` False), or a pull's
+        cup could not carry it (:meth:`cup_overloaded` True)."""
+
+        def hopeless(i: int) -> bool:
+            op, point, vector = suggestions[i]
+            return self.goal_before_contact(op, vector) is False or self.cup_overloaded(op, point, vector) is True
+
+        return sorted(range(len(suggestions)), key=hopeless)
 
     def _goal_travel(self, op: str, vector, params: ActionParams) -> float | None:
         """:func:`sim.actions.goal_travel_mm` in the untouched world (it must be reset), once per

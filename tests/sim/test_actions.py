@@ -110,8 +110,49 @@ def test_goal_travel_is_the_shortest_rigid_motion_that_exposes_the_goal(three_bo
         assert verifier.goal_before_contact("pull", [0, 0, 1]) is True
         assert verifier.goal_before_contact("spatula", [0, 0, 1]) is None
         # candidates whose motion runs into something are tried after the others, each group in order
-        order = verifier.trial_order([("push", [1, 0, 0]), ("pull", [0, 0, 1]), ("push", [-1, 0, 0]), ("spatula", [0, 0, 1])])
+        order = verifier.trial_order([("push", [-20, 90, 0], [1, 0, 0]), ("pull", [0, 90, 75], [0, 0, 1]),
+                                      ("push", [20, 90, 0], [-1, 0, 0]), ("spatula", [0, 0, 75], [0, 0, 1])])
         assert order == [1, 3, 0, 2]
+
+
+def test_a_pull_whose_cup_cannot_lift_the_target_is_predicted_and_tried_last(three_books):
+    """Books of 4000 kg/m^3 (4.3 kg): lifting one takes 4.3 x (9.81 + 1.2) = 47.6 N, more than the largest
+    cup holds (40 mm: 37.7 N); sliding it out along the shelf takes only its 5.2 N of acceleration."""
+    from sim.params import PhysicsParams
+
+    scene, task = three_books
+    top, up, front, out = [0, 180, 0], [0, 1, 0], [0, 90, 75], [0, 0, 1]
+    with Verifier(scene, task) as light:
+        assert light.cup_overloaded("pull", top, up) is False  # 0.65 kg: 7.1 N
+    with Verifier(scene, task, physics=PhysicsParams(density=4000.0)) as heavy:
+        assert heavy.cup_overloaded("pull", top, up) is True
+        assert heavy.cup_overloaded("pull", front, out) is False
+        assert heavy.cup_overloaded("push", top, [0, -1, 0]) is None
+        assert heavy.cup_overloaded("pull", [0, 400, 0], up) is None  # nowhere near the book: no plan
+        assert heavy.trial_order([("pull", top, up), ("pull", front, out)]) == [1, 0]
+        lift = heavy.trial("pull", top, up)
+    assert not lift.success and lift.let_go  # the physics agrees: the cup lets go
+
+
+def test_the_cup_load_estimate_is_weight_and_acceleration_split_on_the_cup():
+    from sim.actions import Plan, cup_start_utilisation
+    from sim.params import ActionParams
+
+    params = ActionParams()
+    cup = params.cups()[0]
+    up = np.array([0.0, 1.0, 0.0])
+
+    def load(direction, normal, mass):
+        plan_ = Plan("pull", np.asarray(direction, float), 50.0, np.zeros(3), np.array([0.0, 0, 0, 1]), (), ("cup", (0.02, 0.02)),
+                     cup=cup, normal=np.asarray(normal, float))
+        return cup_start_utilisation(plan_, mass, up, params)
+
+    assert load(up, up, 2.0) == pytest.approx(2.0 * (9.81 + 1.2) / cup.hold_n)  # a lift straight off the top
+    assert load([0, 0, 1], [0, 0, 1], 2.0) == pytest.approx(2.0 * 1.2 / cup.hold_n)  # out along the shelf: no weight
+    assert load([0, -1, 0], [0, -1, 0], 2.0) == pytest.approx(2.0 * 1.2 / cup.hold_n)  # down: weight helps, not counted
+    assert load(up, up, 4.0) == pytest.approx(2.0 * load(up, up, 2.0))  # linear in the mass
+    # sideways to the cup's axis the load is shear, which holds half as much
+    assert load([0, 0, 1], up, 2.0) == pytest.approx(2.0 * 1.2 / cup.shear_n)
 
 
 @pytest.mark.parametrize("shape, rolls", [("can", True), ("box", False)])
