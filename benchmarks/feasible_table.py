@@ -25,7 +25,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from generalization_table import OPS, _cell  # noqa: E402  (the same cells as the other tables)
+from generalization_table import OPS, _any, _cell  # noqa: E402  (the same cells as the other tables)
 
 
 def _methods(scene: dict) -> dict:
@@ -33,10 +33,6 @@ def _methods(scene: dict) -> dict:
     out = {"analogy": {op: scene[op] for op in OPS if scene.get(op)}}
     out.update(scene.get("baselines") or {})
     return out
-
-
-def _any(results: dict, key: str) -> bool:
-    return any((r or {}).get(key) is True for r in results.values())
 
 
 def _scenes(path: str) -> dict:

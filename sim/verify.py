@@ -260,17 +260,16 @@ class Verifier:
             return None
         return _actions.cup_start_utilisation(planned, self.world.target.mass, self.world.up, params) > 1.0
 
+    def predicted_to_fail(self, op: str, point, vector) -> bool:
+        """True when a test without simulation says the suggestion will fail: its target would not reach
+        its goal before meeting another object (:meth:`goal_before_contact` False), or a pull's cup could
+        not carry it (:meth:`cup_overloaded` True)."""
+        return self.goal_before_contact(op, vector) is False or self.cup_overloaded(op, point, vector) is True
+
     def trial_order(self, suggestions) -> list[int]:
         """Indices of ``suggestions`` ((op, point, vector) triples) in the order to try them: as given,
-        except that those predicted to fail go after the rest, in their order: the target would not
-        reach its goal before meeting another object (:meth:`goal_before_contact` False), or a pull's
-        cup could not carry it (:meth:`cup_overloaded` True)."""
-
-        def hopeless(i: int) -> bool:
-            op, point, vector = suggestions[i]
-            return self.goal_before_contact(op, vector) is False or self.cup_overloaded(op, point, vector) is True
-
-        return sorted(range(len(suggestions)), key=hopeless)
+        except that those :meth:`predicted_to_fail` go after the rest, in their order."""
+        return sorted(range(len(suggestions)), key=lambda i: self.predicted_to_fail(*suggestions[i]))
 
     def _goal_travel(self, op: str, vector, params: ActionParams) -> float | None:
         """:func:`sim.actions.goal_travel_mm` in the untouched world (it must be reset), once per

@@ -27,8 +27,7 @@ def test_candidates_whose_motion_meets_something_first_are_tried_last(bread_bin)
     with pipeline.open_verifier(problem) as verifier:
         for op in ("pull", "push"):
             ranked = [c for c in solution.candidates if c.suggestions.get(op) is not None]
-            blocked = [verifier.goal_before_contact(op, c.suggestions[op].vector) is False
-                       or verifier.cup_overloaded(op, c.suggestions[op].surface_point, c.suggestions[op].vector) is True
+            blocked = [verifier.predicted_to_fail(op, c.suggestions[op].surface_point, c.suggestions[op].vector)
                        for c in ranked]
             expected = [c.rank for c, b in zip(ranked, blocked) if not b] + [c.rank for c, b in zip(ranked, blocked) if b]
             repeated = {r.rank for r in verified.repeats if r.op == op}
