@@ -22,9 +22,27 @@ Anything the target carries (a box on it) and every neighbour's friction only ad
 least of the three is a lower bound on what moving the target needs, whatever the action
 (the objects around it are left out: they resist, they never help). A round target resting on
 a line (a can on its side) has d_min = 0: it can roll, and nothing is bounded. The effectors
-give at most: the fingertip and the blade the drive's force limit, the cup the largest hold of
-its cups (pure pull-off; sideways it holds less). An operation whose effector gives less than
-the bound is **impossible** and is not simulated; :func:`bounds` says why, with the numbers.
+give at most: the fingertip and the blade the drive's force limit, the cup the hold of the largest
+cup that can lie on the target at all (pure pull-off; sideways it holds less; :func:`cup_may_fit`).
+An operation whose effector gives less than the bound is **impossible** and is not simulated;
+:func:`bounds` says why, with the numbers.
+
+**Which cup a pull can use** (:func:`cup_may_fit`). A pull puts a cup of diameter d = 2R on the
+target's surface point nearest its point, with that face's outward normal n, only when (i) the
+cup's 16 rim samples at radius R (sim.actions.cup_fits) lie on the surface within 2 mm, and (ii)
+the cup's body, a cylinder of radius R from ``gap_mm`` to ``gap_mm + cup_height_mm`` along n, is
+in no other object deeper than ``overlap_mm`` (sim.actions._reachable); it then tries the largest
+such cup, so the pull gets at most that cup's hold, and it is impossible when the smallest cup
+holding the statics need (above) fits nowhere. For a target whose mesh is its box: (i) holds only
+where the centre lies at least R cos(pi / 16) (the 16-gon's least half-width) inside a face's edges,
+since a rim sample beyond an edge meets no surface; so a smaller cup fits wherever a larger one
+does (its disc and its body lie inside the larger's). For (ii) the allowed centres of each face are sampled on a grid no coarser
+than CUP_PROBE_STEP_MM: any allowed centre c lies within h = step / sqrt(2) of a grid point g, and
+the cylinder of radius R - h about g lies inside the cup's cylinder about c, so it overlaps an object
+no deeper than the cup does (a shape that holds another needs at least the same translation to get
+clear of a convex body). A cup fits nowhere when that thinner probe overlaps something deeper than
+``overlap_mm`` at every grid point of every face: a margin of one grid step in the cup's favour.
+Other meshes (a can's round side) are not bounded here: any cup may fit.
 
 Sound means never: ``tests/sim/test_statics.py`` checks it against the dense search of the
 search baseline on scenes where that search succeeds, and against the physics on scenes built
@@ -38,10 +56,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import geometry
 from ._bullet import p
+from .actions import _frame_z
 from .geometry import distance_to_surface, winding_numbers
 from .goal import face_samples
-from .params import MM_PER_M, ActionParams, CheckParams
+from .params import M_PER_MM, MM_PER_M, ActionParams, CheckParams, CupLimits
 from .world import GRAVITY_M_S2, SUPPORT_COS, World
 
 #: Pivots of the turning bound: a GRID x GRID grid over the support contacts' bounding box (and
@@ -137,17 +157,140 @@ def support_samples(world: World) -> np.ndarray:
     return resting[(off <= FOOTPRINT_ON_MM) & inside]
 
 
-def bound(op: str, needed: Need, actions: ActionParams) -> Bound:
-    """The :class:`Bound` of operation ``op``: what the target needs against what its effector gives."""
-    if op == "pull":
-        return Bound(op, needed, min(actions.force_n, max(c.hold_n for c in actions.cups())), "the largest suction cup holds")
-    return Bound(op, needed, actions.force_n, "the fingertip pushes with" if op == "push" else "the blade pushes with")
+def bound(op: str, needed: Need, actions: ActionParams, world: World | None = None) -> Bound:
+    """The :class:`Bound` of operation ``op``: what the target needs against what its effector gives. With
+    ``world`` (reset), a pull the largest cup of all could do is bounded again by the cups that can lie on
+    the target: of the cups holding at least the need, the smallest must fit somewhere (:func:`cup_may_fit`;
+    where it does not, no larger one does)."""
+    if op != "pull":
+        return Bound(op, needed, actions.force_n, "the fingertip pushes with" if op == "push" else "the blade pushes with")
+    cups = actions.cups()
+    every = Bound(op, needed, min(actions.force_n, cups[0].hold_n), "the largest suction cup holds")
+    if world is None or every.impossible:
+        return every
+    enough = [c for c in cups if min(actions.force_n, c.hold_n) >= needed.least_n]  # largest first
+    if cup_may_fit(world, actions, enough[-1]):
+        return every
+    weaker = [c for c in cups if c not in enough]
+    return Bound(op, needed, max((min(actions.force_n, c.hold_n) for c in weaker), default=0.0),
+                 f"no cup of {enough[-1].diameter_mm:g} mm or more fits a free flat patch of the target; "
+                 f"the largest that may fit holds")
+
+
+#: Grid step (mm) of the free-patch probe of :func:`cup_may_fit` (the margin in the cup's favour is step / sqrt(2)).
+CUP_PROBE_STEP_MM = 2.0
+
+#: A target's mesh counts as its box when its vertices lie within this fraction of the box's diagonal of
+#: the box's corners and its volume is the box's to this fraction.
+BOX_MESH_TOLERANCE = 1e-6
+
+
+def largest_cup(world: World, actions: ActionParams) -> CupLimits | None:
+    """The largest cup of ``actions`` that may lie on a free flat patch of the world's target (reset), or None."""
+    return next((cup for cup in actions.cups() if cup_may_fit(world, actions, cup)), None)
+
+
+def cup_may_fit(world: World, actions: ActionParams, cup: CupLimits) -> bool:
+    """False only when ``cup`` can lie flat on the world's target (reset, settled pose) nowhere with its body
+    clear of every other object (see the module docstring); True for a target whose mesh is not its box."""
+    faces = _box_faces(world)
+    if faces is None:
+        return True
+    step = CUP_PROBE_STEP_MM * M_PER_MM
+    radius = cup.diameter_mm * M_PER_MM / 2.0
+    probe = radius - step / math.sqrt(2.0)
+    if probe <= 0.0:
+        return True  # too small to probe on this grid
+    height = actions.cup_height_mm * M_PER_MM
+    lift = actions.gap_mm * M_PER_MM + height / 2.0
+    tolerance = actions.overlap_mm * M_PER_MM
+    reach = probe + height / 2.0 + tolerance  # the probe lies within this of its centre along every axis
+    others = [(b.uid, *(np.asarray(corner) for corner in p.getAABB(b.uid, physicsClientId=world.client)))
+              for b in world.bodies if b is not world.target]
+    column = p.createCollisionShape(p.GEOM_CYLINDER, radius=probe, height=height, physicsClientId=world.client)
+    uid = p.createMultiBody(0.0, column, physicsClientId=world.client)
+    try:
+        for at, quaternion in _probe_poses(faces, radius, lift, step, reach, others):
+            near = [o for o, low, high in others if np.all(low <= at + reach) and np.all(at - reach <= high)]
+            p.resetBasePositionAndOrientation(uid, at.tolist(), quaternion, physicsClientId=world.client)
+            if all(world.penetration(uid, o) <= tolerance for o in near):
+                return True
+    finally:
+        p.removeBody(uid, physicsClientId=world.client)
+    return False
+
+
+#: The probe centres are tried every COARSE_STRIDE-th grid point first, all faces, then the rest: one free
+#: centre ends the search, and a free face is found in a sixteenth of its grid.
+COARSE_STRIDE = 4
+
+
+def _probe_poses(faces, radius: float, lift: float, step: float, reach: float, others):
+    """(centre (3,), quaternion) of the probe at every allowed cup centre of every face (m, world): the
+    centre ``lift`` out along the face's normal, the cylinder's axis along it; the faces with the fewest
+    ``others`` (uid, AABB low, high) near them first, coarse grid points first. Order only: every pose comes."""
+    def crowd(face) -> int:
+        centre, u, v, normal, half_u, half_v = face
+        middle, half = centre + lift * normal, np.abs(u) * half_u + np.abs(v) * half_v + reach
+        return sum(bool(np.all(low <= middle + half) and np.all(middle - half <= high)) for _, low, high in others)
+
+    fine = []
+    for centre, u, v, normal, half_u, half_v in sorted(faces, key=crowd):
+        room_u, room_v = half_u - radius * math.cos(math.pi / 16.0), half_v - radius * math.cos(math.pi / 16.0)
+        if room_u < 0.0 or room_v < 0.0:
+            continue
+        quaternion = geometry.quaternion_from_matrix(_frame_z(normal)).tolist()
+        for i, a in enumerate(_grid(room_u, step)):
+            for j, b in enumerate(_grid(room_v, step)):
+                at = centre + a * u + b * v + lift * normal
+                if i % COARSE_STRIDE == 0 and j % COARSE_STRIDE == 0:
+                    yield at, quaternion
+                else:
+                    fine.append((at, quaternion))
+    yield from fine
+
+
+def _grid(half: float, step: float) -> np.ndarray:
+    """Points over [-half, half] no farther than ``step`` apart, both ends included."""
+    return np.linspace(-half, half, int(math.ceil(2.0 * half / step)) + 1) if half > 0.0 else np.zeros(1)
+
+
+def _box_faces(world: World) -> list | None:
+    """The six faces of the target's box in its settled pose: (centre (3,), in-plane unit axes u, v (3,),
+    outward unit normal (3,), half sizes along u and v), metres, world; None when the target's mesh is not
+    its box (a vertex off the box's corners, or less volume than the box: a wedge, a cylinder)."""
+    target = world.target
+    box = world.box(target)
+    local = box.to_local(np.asarray(target.obj.vertices, dtype=np.float64))
+    lower, upper = box.local.lower, box.local.upper
+    size = float(np.linalg.norm(upper - lower))
+    if size <= 0.0:
+        return None
+    on_corner = np.minimum(np.abs(local - lower), np.abs(local - upper)).max() <= BOX_MESH_TOLERANCE * size
+    triangles = np.asarray(target.obj.triangles, dtype=np.float64)
+    volume = abs(float(np.einsum("ij,ij->i", triangles[:, 0], np.cross(triangles[:, 1], triangles[:, 2])).sum())) / 6.0
+    box_volume = float(np.prod(upper - lower))
+    if not on_corner or abs(volume - box_volume) > BOX_MESH_TOLERANCE * box_volume:
+        return None
+    rotation, t = world.pose(target)
+    half = (upper - lower) / 2.0 * world.scale
+    middle = (lower + upper) / 2.0
+    faces = []
+    for axis in range(3):
+        for sign in (-1.0, 1.0):
+            normal_local = np.eye(3)[axis] * sign
+            centre_local = middle + normal_local * (upper - lower)[axis] / 2.0
+            centre = (rotation @ box.to_scene(centre_local) + t) * world.scale
+            rest = [i for i in range(3) if i != axis]
+            u, v = (rotation @ box.to_scene(np.eye(3)[i]) for i in rest)
+            faces.append((centre, u, v, rotation @ box.to_scene(normal_local), float(half[rest[0]]), float(half[rest[1]])))
+    return faces
 
 
 def bounds(world: World, actions: ActionParams, ops) -> dict:
     """op -> :class:`Bound` for each of ``ops`` on the world's target (the world reset)."""
     needed = need(world)
-    return {op: bound(op, needed, actions) for op in ops}
+    return {op: bound(op, needed, actions, world) for op in ops}
 
 
 def _plane_basis(up: np.ndarray) -> np.ndarray:
@@ -224,4 +367,4 @@ def _least_turning(points: np.ndarray, loads: np.ndarray, vertices: np.ndarray) 
     return float(min(np.min(moment / np.maximum(lever, 1e-12)), loads.sum()))
 
 
-__all__ = ["Bound", "Need", "bound", "bounds", "need"]
+__all__ = ["Bound", "Need", "bound", "bounds", "cup_may_fit", "largest_cup", "need"]

@@ -315,17 +315,18 @@ class Verifier:
 
     def impossible(self, ops, actions: ActionParams | None = None) -> dict:
         """op -> why, for each of ``ops`` that no action can do: the least force moving the target needs
-        (:mod:`sim.statics`) is more than its effector gives. Operations not ruled out are left out."""
+        (:mod:`sim.statics`) is more than its effector gives (for a pull, the largest cup that can lie on a
+        free flat patch of the target). Operations not ruled out are left out."""
         from . import statics
 
         params = actions if actions is not None else self.actions
+        self.world.reset()
         if self._statics is None:
-            self.world.reset()
             self._statics = statics.need(self.world)
         target = self.world.target
         out = {}
         for op in ops:
-            bound = statics.bound(op, self._statics, params)
+            bound = statics.bound(op, self._statics, params, self.world)
             if bound.impossible:
                 out[op] = bound.reason(target.name, target.mass)
         return out

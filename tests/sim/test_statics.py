@@ -127,3 +127,77 @@ def test_the_footprint_is_what_rests_on_something():
         samples = support_samples(verifier.world) * 1000.0  # mm
     assert len(samples) > 0 and np.all(samples[:, 0] <= 0.5)
     assert np.all(np.abs(samples[:, 1]) < 1.0)  # on the bottom face
+
+
+def slab(kg: float, height: float = 15.0):
+    """A 100 x 100 mm slab ``height`` mm thick on a floor, walled in on the back, left and right and under a
+    plate: only its front face (100 x ``height`` mm) is free, so only cups narrower than the slab fit; the
+    goal, its back face, needs it pulled forward. The cup (sim.actions.cup_fits): 16 rim samples at its
+    radius R must lie on the face, R cos(pi / 16) = 0.98 R from its edges; a 15 mm slab takes the 10 mm cup
+    (holds 60 kPa x pi (5 mm)^2 / 2 = 2.4 N) and no larger."""
+    objects = [floor(half=300), box("Back", [-70, 0, -70], [70, 60, -50]), box("Left", [-70, 0, -50], [-50, 60, 50]),
+               box("Right", [50, 0, -50], [70, 60, 50]), box("Plate", [-70, height, -50], [70, height + 20, 50]),
+               box("Slab", [-50, 0, -50], [50, height, 50])]  # fmt: skip
+    return make(objects, static=("Floor", "Back", "Left", "Right", "Plate"), target="Slab", expose=("back",),
+                extra={"physics": {"objects": {"Slab": {"mass": kg}}}})  # fmt: skip
+
+
+@pytest.mark.parametrize(("height", "cup_mm"), [(15.0, 10.0), (19.0, 10.0), (20.0, 20.0), (45.0, 40.0)])
+def test_the_largest_cup_is_the_largest_that_lies_on_a_free_patch(height, cup_mm):
+    from sim.statics import largest_cup
+
+    scene, task = slab(1.0, height)
+    with Verifier(scene, task) as verifier:
+        verifier.world.reset()
+        assert largest_cup(verifier.world, verifier.actions).diameter_mm == cup_mm
+
+
+def test_a_cup_is_not_bounded_on_a_round_target():
+    from sim.statics import largest_cup
+
+    objects = [floor(half=500), cylinder("Can", [0, 40, 0], 40.0, 120.0, axis="x")]
+    scene, task = make(objects, static=("Floor",), target="Can", expose=("bottom",))
+    with Verifier(scene, task) as verifier:
+        verifier.world.reset()
+        assert largest_cup(verifier.world, verifier.actions).diameter_mm == 40.0
+
+
+def test_a_pull_is_ruled_out_when_no_cup_that_fits_holds_enough_and_every_dense_pull_fails():
+    """2 kg: sliding or turning it needs 4.0 N (mu 0.5), more than the 10 mm cup's 2.4 N, less than the 40 mm
+    cup's 37.7 N (the largest cup of all does not rule it out); every pull of the dense search fails."""
+    scene, task = slab(2.0)
+    with Verifier(scene, task) as verifier:
+        why = verifier.impossible(("push", "pull", "spatula"))
+        assert set(why) == {"pull"} and "no cup of 20 mm or more fits a free flat patch" in why["pull"]
+        assert "at most 2.4 N" in why["pull"]
+        verifier.world.reset()
+        assert 2.4 < need(verifier.world).least_n < 37.7
+        for action in search_actions(scene, "Slab", "pull", verifier.actions.stroke_max_mm):
+            params = verifier.actions if action.stroke_mm is None else verifier.actions.with_overrides(stroke_mm=action.stroke_mm)
+            result = verifier.trial("pull", action.point, action.vector, params)
+            assert not result.success, (action, result.reason)
+
+
+@pytest.mark.parametrize(("kg", "height"), [(1.0, 15.0), (2.0, 20.0)])
+def test_a_pull_just_inside_the_cup_bound_is_not_ruled_out(kg, height):
+    # 1 kg needs 2.0 N, under the 10 mm cup's 2.4 N; a 20 mm slab takes the 20 mm cup (9.4 N) against 4.0 N
+    scene, task = slab(kg, height)
+    with Verifier(scene, task) as verifier:
+        assert verifier.impossible(("pull",)) == {}
+
+
+def test_a_pull_the_dense_search_misses_is_not_ruled_out(tmp_path):
+    """Soundness on a development scene (kiva-books, seed 7001, scene 42) where all 540 actions of the dense
+    search fail for every operation: a 40 mm cup on the free front strip of the book's left face, pulled
+    straight forward 30 mm, frees both sides. The cup bound must allow that cup."""
+    from analogy.generate.scenes import generate_scene, write_scene
+    from pipeline.problem import load_problem
+    from sim.statics import largest_cup
+
+    problem = load_problem(write_scene(generate_scene("kiva-books", 7001, 42), tmp_path))
+    with Verifier(problem.scene, problem.task) as verifier:
+        assert verifier.impossible(("push", "pull", "spatula")) == {}
+        verifier.world.reset()
+        assert largest_cup(verifier.world, verifier.actions).diameter_mm == 40.0
+        result = verifier.trial("pull", [-0.086, 0.80, 1.64], [0.0, -1.0, 0.0], verifier.actions.with_overrides(stroke_mm=30.0))
+        assert result.success and result.cup_mm == 40.0, result.reason
