@@ -186,18 +186,29 @@ def test_a_pull_just_inside_the_cup_bound_is_not_ruled_out(kg, height):
         assert verifier.impossible(("pull",)) == {}
 
 
-def test_a_pull_the_dense_search_misses_is_not_ruled_out(tmp_path):
-    """Soundness on a development scene (kiva-books, seed 7001, scene 42) where all 540 actions of the dense
-    search fail for every operation: a 40 mm cup on the free front strip of the book's left face, pulled
-    straight forward 30 mm, frees both sides. The cup bound must allow that cup."""
+#: Development scenes (seed 7001) where all 540 actions of the dense search fail for every operation, and a
+#: pull found by hand reaches the goal: kiva-books 42, a 40 mm cup on the free front strip of the book's left
+#: face pulled straight forward 30 mm (a pure shear pull, which the search does not try); freezer-stack 30, a
+#: 30 mm cup on the pizza box's open side pulled 95 mm sideways, half its bottom off the box under it and its
+#: centre of mass still on it (the search strokes only the automatic length and 150 mm: both pull it off).
+MISSED = [
+    ("kiva-books", 42, [-0.086, 0.80, 1.64], [0.0, -1.0, 0.0], 30.0, 40.0),
+    ("freezer-stack", 30, [-11.1, -12.0, 8.475], [-1.0, 0.0, 0.0], 95.0, 30.0),
+]
+
+
+@pytest.mark.parametrize(("family", "index", "point", "vector", "stroke_mm", "cup_mm"), MISSED)
+def test_a_pull_the_dense_search_misses_is_not_ruled_out(tmp_path, family, index, point, vector, stroke_mm, cup_mm):
+    """Soundness on development scenes the oracle calls infeasible: statics rules out no operation, the cup
+    bound allows the cup that does it, and that pull reaches the goal."""
     from analogy.generate.scenes import generate_scene, write_scene
     from pipeline.problem import load_problem
     from sim.statics import largest_cup
 
-    problem = load_problem(write_scene(generate_scene("kiva-books", 7001, 42), tmp_path))
+    problem = load_problem(write_scene(generate_scene(family, 7001, index), tmp_path))
     with Verifier(problem.scene, problem.task) as verifier:
         assert verifier.impossible(("push", "pull", "spatula")) == {}
         verifier.world.reset()
-        assert largest_cup(verifier.world, verifier.actions).diameter_mm == 40.0
-        result = verifier.trial("pull", [-0.086, 0.80, 1.64], [0.0, -1.0, 0.0], verifier.actions.with_overrides(stroke_mm=30.0))
-        assert result.success and result.cup_mm == 40.0, result.reason
+        assert largest_cup(verifier.world, verifier.actions).diameter_mm >= cup_mm
+        result = verifier.trial("pull", point, vector, verifier.actions.with_overrides(stroke_mm=stroke_mm))
+        assert result.success and result.cup_mm == cup_mm, result.reason
