@@ -762,11 +762,12 @@ def _rotation_glossary() -> str:
 _EVAL_RATES = """\
 the rates (JSON keys in brackets):
   first action [first_action]   the one action the engine recommends without simulating:
-                                the best-scored candidate (rank 1) with the first operation,
-                                in pull, push, spatula order (of --ops) and not ruled out by
-                                statics, whose trial order tries rank 1 first, i.e. a test
-                                without simulation does not predict it to fail; if none
-                                does, the first of them. No simulated outcome chooses it.
+                                the first operation, in pull, push, spatula order (of --ops),
+                                that the best-scored candidate (rank 1) suggests, statics does
+                                not rule out and a test without simulation does not predict
+                                to fail for every candidate (if each is, the first of them),
+                                with its first candidate in trial order. No simulated outcome
+                                chooses it.
   first try [top1]              per operation: its first trial reached the goal (rank order,
                                 those predicted to fail last: not always rank 1)
   with fallback [with_fallback] per operation: some trial within --budget reached it

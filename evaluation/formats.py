@@ -83,17 +83,17 @@ RATE_ROWS: tuple[tuple[str, str, str], ...] = (
 #: The terms of the tables, explained (the end of the terminal table and of the Markdown report):
 #: term -> its explanation; :func:`legend` picks those a table uses.
 LEGEND: dict[str, str] = {
-    "first action": "the one action the engine recommends without simulating: the best-scored candidate "
-    "(rank 1) with the first operation, in pull, push, spatula order and not ruled out by statics, whose "
-    "trial order tries rank 1 first (a test without simulation does not predict it to fail); if none does, "
-    "the first of them. ok when it reaches the goal as transferred.",
+    "first action": "the one action the engine recommends without simulating: of the operations the "
+    "best-scored candidate (rank 1) suggests and statics does not rule out, in pull, push, spatula order, the "
+    "first with a candidate a test without simulation does not predict to fail (if none has, the first), "
+    "with its first candidate in trial order. ok when it reaches the goal as transferred.",
     "first try": "per operation (JSON top1): its first trial reached the goal. The trial order is rank order, "
     "except that candidates predicted to fail (their target would meet something before its goal, or a "
     "pull's cup could not carry it) go last, so the first try need not be rank 1.",
     "with fallback": "some trial of the operation reached the goal within the budget: the candidates in trial "
     "order, then small changes of the failed ones (adaptation).",
     "any operation": "the scene counts once when some operation reached the goal; its first tries are up to "
-    "one try per operation, the first action's among them unless rank 1 was moved back in every operation.",
+    "one try per operation, the first action's among them.",
     "ok rank N (k trials)": "the candidate ranked N (as solve prints it) reached the goal at the k-th trial of "
     "the operation; k can be below N, as ranks without a suggestion for the operation and repeated "
     "suggestions cost no trial and candidates predicted to fail go last. adapted: a small change of that "

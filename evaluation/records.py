@@ -19,7 +19,7 @@ The rates, named for what they are (the JSON keys in brackets):
   goal within the budget (candidates in trial order, then adaptations);
 - ``any operation`` [``any``]: some operation's first try (with fallback: some trial
   of some operation) reached the goal: up to one try per operation, the first
-  action's among them unless the trial order moved rank 1 back in every operation;
+  action's among them;
 - ``all pairs`` [``overall``]: every (scene, operation) pair counted once.
 """
 
@@ -95,13 +95,9 @@ class OpResult:
         return data
 
 
-#: How the outcome of a first action was found (FirstAction.tried).
-FIRST_TRIED: tuple[str, ...] = ("first", "later", "apart")
-
-
-#: The order in which the first action considers rank 1's operations: by their first-try success on
+#: The order in which the first action considers the operations: by their first-try success on
 #: training scenes (seed 1000, the six box families, 10 each, shipped knowledge, 2026-12-22): pull 42/60,
-#: push 16/60, spatula 9/60. (It was OPERATIONS order, push first, for this round's test tables.)
+#: push 16/60, spatula 9/60. (It was OPERATIONS order, push first, for the 7001 tables.)
 FIRST_ACTION_ORDER = ("pull", "push", "spatula")
 
 
@@ -109,29 +105,27 @@ FIRST_ACTION_ORDER = ("pull", "push", "spatula")
 class FirstAction:
     """The one action the engine would recommend for a scene without simulating, and its outcome.
 
-    The action is the best-scored candidate (rank 1) with one of its operations: of the
-    operations asked for that rank 1 has a suggestion for and statics does not rule out
-    (:mod:`sim.statics`), in FIRST_ACTION_ORDER (pull, push, spatula), the first whose trial
-    order tries rank 1 first (a test without simulation does not predict it to fail:
-    :meth:`sim.verify.Verifier.predicted_to_fail`, decided on the settled scene before any
-    action); when there is none, the first of them. No simulated outcome chooses it.
+    The action is the first trial of one operation: the first candidate of its trial order (rank
+    order, except that candidates a test without simulation predicts to fail go last:
+    :meth:`sim.verify.Verifier.predicted_to_fail`, decided on the settled scene before any action).
+    The operation is, of those asked for that the best-scored candidate (rank 1) suggests and statics
+    does not rule out (:mod:`sim.statics`), in FIRST_ACTION_ORDER (pull, push, spatula), the first
+    whose trial order has a candidate not predicted to fail; when every one is doubtful, the first
+    of them. No simulated outcome of an action chooses it, and its outcome is that trial's.
 
     op       : the operation, None when rank 1 suggests none of those asked for that statics
                leaves (or there is no candidate): then the first action fails
     success  : it reached the goal as transferred (not adapted). Without verification a scene
                has no FirstAction: the rule needs the trial order, so the settled world
-    moved_back : the trial order moved rank 1 back for ``op`` (every operation did)
-    tried    : where its outcome comes from: "first" (the operation's first trial),
-               "later" (a later trial of the operation, or the earlier trial of the same
-               suggestion), "apart" (simulated on its own for this record: the operation's
-               trials stopped before reaching it), None without an action
-    source, example_id, rotation, score : the rank-1 candidate, None without candidates
+    rank     : the rank of the candidate it takes (1 unless the trial order moved rank 1 back)
+    doubtful : every candidate of ``op`` was predicted to fail (so was every operation's)
+    source, example_id, rotation, score : that candidate, None without candidates
     """
 
     op: str | None = None
     success: bool | None = None
-    moved_back: bool = False
-    tried: str | None = None
+    rank: int | None = None
+    doubtful: bool = False
     source: str | None = None
     example_id: int | None = None
     rotation: str | None = None
@@ -139,7 +133,7 @@ class FirstAction:
 
     def to_dict(self) -> dict:
         """The JSON shape: every field."""
-        return {"op": self.op, "success": self.success, "moved_back": self.moved_back, "tried": self.tried,
+        return {"op": self.op, "success": self.success, "rank": self.rank, "doubtful": self.doubtful,
                 "source": self.source, "example_id": self.example_id, "rotation": self.rotation,
                 "score": self.score}  # fmt: skip
 
@@ -417,4 +411,4 @@ def _summary_dict(evaluation: Evaluation, scenes, method: str = "analogy") -> di
     return {k: _rate_lists(rates[k]) for k in (*keys, "first_action") if k in rates}
 
 
-__all__ = ["FIRST_TRIED", "MODE_WORDS", "Evaluation", "FirstAction", "OpResult", "SceneResult"]
+__all__ = ["FIRST_ACTION_ORDER", "MODE_WORDS", "Evaluation", "FirstAction", "OpResult", "SceneResult"]

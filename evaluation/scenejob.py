@@ -18,7 +18,8 @@ would not reach its goal before meeting something moved last):
 - ``trials``                suggestions simulated; ``seconds`` their wall time.
 
 Per scene it records the first action (:class:`~evaluation.records.FirstAction`:
-the rank-1 candidate with the first operation whose trial order tries it first)
+the first trial of the first operation rank 1 suggests whose candidates are not all
+predicted to fail)
 and its outcome, and, with ``near_copies`` set on the job (leave-one-out,
 leave-family-out), which examples it left out as near-copies of the target
 (:mod:`analogy.copies`): the scene is solved again without them.
@@ -157,7 +158,7 @@ def _scene(job: SceneJob, knowledge: Knowledge, settings: Settings) -> SceneResu
     try:
         verified = verify(problem, solution, ops=settings.ops, verify_all=False, budget=settings.budget,
                           adapt=settings.adapt)
-        first_action = _first_action(solution, settings.ops, verified, problem)
+        first_action = _first_action(solution, settings.ops, verified)
     except AnalogyError as exc:
         ops = {op: dataclasses.replace(c, top1_success=False, success_with_fallback=False) for op, c in choices.items()}
         return _failed(row, ops, exc)
@@ -197,45 +198,27 @@ def _without_near_copies(problem, solution, examples: list, settings: Settings) 
     return (solve(problem, kept, settings.options) if kept else solution), kept, names
 
 
-def _first_action(solution, ops, verified, problem) -> FirstAction:
-    """The scene's :class:`FirstAction` (its rule is there); its outcome from ``verified``'s trials,
-    or one trial of its own when the operation's trials stopped before reaching it."""
+def _first_action(solution, ops, verified) -> FirstAction:
+    """The scene's :class:`FirstAction` (its rule is there), its outcome that of ``verified``'s first
+    trial of its operation."""
     if not solution.candidates:
         return FirstAction(success=False)
     best = solution.candidates[0]
-    described = dict(source=best.example.scene, example_id=best.example.id, rotation=best.rotation,
-                     score=float(round(best.score, 9)))
     suggested = [op for op in FIRST_ACTION_ORDER
                  if op in ops and best.suggestions.get(op) is not None and op not in verified.impossible]
     if not suggested:  # nothing to recommend: no suggestion, or only for operations statics rules out
-        return FirstAction(success=False, **described)
-    tried_first = [op for op in suggested if _first_trial_is(verified, op, best)]
-    op = tried_first[0] if tried_first else suggested[0]
-    trial, tried = _trial_of(verified, op, best)
-    if trial is None:
-        alone = dataclasses.replace(solution, candidates=(best,))
-        trial, tried = verify(problem, alone, ops=(op,), budget=1, adapt=False).trials[0], "apart"
-    return FirstAction(op=op, success=bool(trial.result.success), moved_back=not tried_first, tried=tried, **described)
+        return FirstAction(success=False, **_candidate_fields(best))
+    likely = [op for op in suggested if op not in verified.doubtful]
+    op = (likely or suggested)[0]
+    trial = next(t for t in verified.trials if t.op == op)  # rank 1 suggests op: its order is not empty
+    return FirstAction(op=op, success=bool(trial.result.success), rank=trial.candidate.rank,
+                       doubtful=op in verified.doubtful, **_candidate_fields(trial.candidate))
 
 
-def _first_trial_is(verified, op: str, candidate) -> bool:
-    """Whether the first trial of ``op`` is ``candidate``'s suggestion as transferred: the trial order
-    tried it first (decided before any trial, so no outcome enters)."""
-    first = next((t for t in verified.trials if t.op == op), None)
-    return first is not None and first.candidate is candidate and not first.adapted
-
-
-def _trial_of(verified, op: str, candidate) -> tuple:
-    """(trial, "first" | "later") of ``candidate``'s suggestion for ``op`` as transferred: its own trial,
-    or the earlier trial of the same suggestion it repeated; (None, None) when it was not reached."""
-    trials = [t for t in verified.trials if t.op == op and not t.adapted]
-    own = next((t for t in trials if t.candidate is candidate), None)
-    if own is None:
-        same = next((r.same_as for r in verified.repeats if r.op == op and r.rank == candidate.rank), None)
-        own = next((t for t in trials if same is not None and t.candidate.rank == same), None)
-    if own is None:
-        return None, None
-    return own, "first" if own is trials[0] else "later"
+def _candidate_fields(candidate) -> dict:
+    """FirstAction's description of ``candidate``."""
+    return dict(source=candidate.example.scene, example_id=candidate.example.id, rotation=candidate.rotation,
+                score=float(round(candidate.score, 9)))
 
 
 #: The oracle's operation order when it stops at the first feasible one: the operation most often

@@ -103,7 +103,8 @@ class VerifiedSolution:
     candidates not simulated because an earlier trial had simulated the same suggestion; ``impossible``
     op -> why, the operations statics ruled out before any trial (:mod:`sim.statics`); ``gave_up`` op -> why,
     the failed operations not adapted because every candidate pressed the target with the arm's force and did
-    not move it (:func:`pipeline.adapting.give_up`)."""
+    not move it (:func:`pipeline.adapting.give_up`); ``doubtful`` the operations whose every candidate was predicted
+    to fail before any trial (:meth:`sim.verify.Verifier.predicted_to_fail`), so their trial order is rank order."""
 
     solution: Solution
     ops: tuple[str, ...]
@@ -113,6 +114,7 @@ class VerifiedSolution:
     repeats: tuple["Repeat", ...] = ()
     impossible: dict = field(default_factory=dict)
     gave_up: dict = field(default_factory=dict)
+    doubtful: frozenset = frozenset()
 
     @property
     def any_success(self) -> bool:
@@ -193,6 +195,7 @@ def verify(
     with open_verifier(problem, solution.target, actions, check) as verifier:
         impossible = verifier.impossible(ops) if statics else {}
         orders = {op: _trial_order(verifier, op, solution.candidates) for op in ops if op not in impossible}
+        doubtful = frozenset(op for op, order in orders.items() if order and _predicted_to_fail(verifier, op, order[0]))
         jobs = sum(len(order) for order in orders.values())
         mm_per_unit = verifier.world.scale * MM_PER_M
 
@@ -245,7 +248,8 @@ def verify(
                     first[op] = _adapt(problem, solution, op, failed, verifier, left, run)
         if len(pictures) > 1:
             images.append(_sheet([entry for _, entry in pictures], folder / f"{solution.scene.name}-trials.png"))
-    return VerifiedSolution(solution, ops, tuple(trials), first, tuple(images), tuple(repeats), impossible, gave_up)
+    return VerifiedSolution(solution, ops, tuple(trials), first, tuple(images), tuple(repeats), impossible, gave_up,
+                            doubtful)
 
 
 def try_in_order(items, attempt, budget: int | None = None, every: bool = False, after=None) -> tuple:
@@ -309,6 +313,12 @@ def _trial_order(verifier, op: str, candidates) -> list[Candidate]:
     usable = [c for c in candidates if c.suggestions.get(op) is not None]
     triples = [(op, c.suggestions[op].surface_point, c.suggestions[op].vector) for c in usable]
     return [usable[i] for i in verifier.trial_order(triples)]
+
+
+def _predicted_to_fail(verifier, op: str, candidate) -> bool:
+    """Whether ``candidate``'s suggestion for ``op`` is predicted to fail before any trial."""
+    s = candidate.suggestions[op]
+    return verifier.predicted_to_fail(op, s.surface_point, s.vector)
 
 
 def with_stroke(params, stroke_mm):

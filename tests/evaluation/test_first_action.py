@@ -9,7 +9,6 @@ from analogy.examples import OPERATIONS
 from analogy.generate.scenes import generate_scene, write_scene
 from evaluation import evaluate
 from evaluation.formats import text_table
-from evaluation.records import FIRST_TRIED
 from tests.conftest import SCENES
 
 
@@ -21,23 +20,29 @@ def moved_back(tmp_path_factory):
     return path, evaluate([path], verify=True, ops="pull").scenes[0]
 
 
-def test_the_first_action_is_rank_1_even_when_the_first_try_is_another(moved_back):
+def test_the_first_action_is_the_first_trial_when_rank_1_is_predicted_to_fail(moved_back):
     _, scene = moved_back
     first, pull = scene.first_action, scene.ops["pull"]
     assert pull.top1_success and pull.rank == 2  # the first try: rank 2, moved before rank 1
-    assert first.op == "pull" and first.moved_back and first.tried == "apart"  # rank 1 was never reached
-    assert first.success is False
+    assert (first.op, first.rank, first.doubtful, first.success) == ("pull", 2, False, True)
+    assert (first.source, first.rotation, first.score) == (pull.top1_source, pull.top1_rotation, pull.top1_score)
 
 
-def test_a_first_action_simulated_apart_is_the_trial_verify_would_make(moved_back):
+def test_the_first_action_is_chosen_before_any_trial(moved_back):
+    """Its candidate is the trial order's first, which a test without simulation decides: rank 1's pull
+    is predicted to fail on the settled scene, rank 2's is not (and rank 1's, simulated, fails)."""
     path, scene = moved_back
     problem = pipeline.load_problem(path.with_suffix(".obj"), task=path)
     solution = pipeline.solve(problem)
-    assert (solution.candidates[0].example.id, solution.candidates[0].rotation) == (
+    with pipeline.open_verifier(problem, solution.target) as verifier:
+        predicted = [verifier.predicted_to_fail("pull", c.suggestions["pull"].surface_point,
+                                                c.suggestions["pull"].vector) for c in solution.candidates[:2]]
+    assert predicted == [True, False]
+    assert (solution.candidates[1].example.id, solution.candidates[1].rotation) == (
         scene.first_action.example_id, scene.first_action.rotation)
     every = pipeline.verify(problem, solution, ops=["pull"], verify_all=True, budget=None)
     rank1 = next(t for t in every.trials if t.candidate.rank == 1)
-    assert rank1.result.success is scene.first_action.success
+    assert rank1.result.success is False
 
 
 @pytest.fixture(scope="module")
@@ -48,20 +53,18 @@ def shipped():
 
 
 def test_the_first_action_follows_its_rule_on_every_scene(shipped):
-    """Of rank 1's operations, the first (push, pull, spatula) whose first try is rank 1; if none, its
-    first operation; and where it was the first try, its outcome is that first try's."""
+    """Of rank 1's operations, the first (pull, push, spatula) whose candidates are not all predicted to
+    fail (if every one is doubtful, its first operation); its outcome is that operation's first try."""
+    from evaluation.records import FIRST_ACTION_ORDER
+
     for scene in shipped.scenes:
         first = scene.first_action
-        assert first.op in OPERATIONS and first.tried in FIRST_TRIED
-        assert first.moved_back == (first.tried != "first")
-        if first.tried == "first":
-            op = scene.ops[first.op]
-            assert op.top1_success is first.success
-            assert (op.top1_source, op.top1_rotation, op.top1_score) == (first.source, first.rotation, first.score)
-    # boxes-shelf: push and pull move rank 1 back (their first tries are ranks 4 and 6), spatula does not
-    boxes = shipped.scenes[0]
-    assert (boxes.first_action.op, boxes.first_action.moved_back) == ("spatula", False)
-    assert boxes.ops["push"].top1_success and not boxes.first_action.success  # first tries flatter it
+        assert first.op in OPERATIONS
+        op = scene.ops[first.op]
+        assert op.top1_success is first.success
+        assert (op.top1_source, op.top1_rotation, op.top1_score) == (first.source, first.rotation, first.score)
+        earlier = FIRST_ACTION_ORDER[:FIRST_ACTION_ORDER.index(first.op)]
+        assert all(not scene.ops[o].top1_suggested for o in earlier) or first.doubtful is False
     rates = shipped.rates()
     assert rates["first_action"]["success"].n == len(shipped.scenes)
     assert shipped.summary()["first_action"]["success"] == rates["first_action"]["success"].as_list()
@@ -99,6 +102,6 @@ def test_the_first_action_takes_pull_before_push_when_rank_1_has_both():
     assert FIRST_ACTION_ORDER[0] == "pull" and sorted(FIRST_ACTION_ORDER) == sorted(OPERATIONS)
     both = evaluate([SCENES / "bread-2.toml"], verify=True, ops="push,pull").scenes[0]
     assert both.ops["push"].top1_suggested and both.ops["pull"].top1_suggested
-    assert both.first_action.op == "pull" and not both.first_action.moved_back
+    assert both.first_action.op == "pull" and not both.first_action.doubtful
     alone = evaluate([SCENES / "bread-2.toml"], verify=True, ops="push").scenes[0]
     assert alone.first_action.op == "push"
