@@ -87,14 +87,18 @@ def test_render_writes_a_picture_per_trial_and_a_contact_sheet(capsys, kb, tmp_p
 
 
 def test_render_writes_one_file_per_trial_even_for_a_candidate_tried_again_adapted(capsys, tmp_path):
-    # books-shelf-2's pushes all fail: after the six candidates, rank 4's push is tried again, adapted.
+    # books-shelf-2's pushes all fail: after the candidates, some are tried again adapted, rank 5 twice
     folder = tmp_path / "renders"
     code, out, err = cli(capsys, "solve", SCENES / "books-shelf-2.toml", "--verify", "--ops", "push", "--budget", "7",
                          "--render", folder, "--quiet", "--json")
     assert code == 1, err
     data = json.loads(out)
-    names = [f"rank{t['rank']}-push" + ("-a1" if "adapted" in t else "") for t in data["trials"]]
-    assert "rank4-push" in names and "rank4-push-a1" in names  # once named alike, the adapted one overwrote it
+    names, adapted = [], {}
+    for t in data["trials"]:
+        if "adapted" in t:
+            adapted[t["rank"]] = adapted.get(t["rank"], 0) + 1
+        names.append(f"rank{t['rank']}-push" + (f"-a{adapted[t['rank']]}" if "adapted" in t else ""))
+    assert {"rank5-push", "rank5-push-a1", "rank5-push-a2"} <= set(names)  # once named alike, later ones overwrote
     expected = {f"books-shelf-2-{name}.png" for name in names} | {"books-shelf-2-trials.png"}
     assert {p.name for p in folder.iterdir()} == expected and len(expected) == len(data["trials"]) + 1
     assert sorted(data["images"]) == sorted(str(folder / name) for name in expected)

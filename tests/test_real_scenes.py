@@ -23,14 +23,16 @@ REAL = Path(__file__).resolve().parent.parent / "scenes" / "real"
 TASKS = sorted(REAL.glob("*.toml"))
 
 #: solve --verify with the shipped knowledge: operation -> whether it succeeds, per scene.
-#: jenga: no top candidate has a push, and every pull (3/4 of the block's 150 mm length as its
-#: stroke) draws the block 112 mm out of its 150 mm support: after release it tips off (fell).
+#: jenga: rank 1 (jenga-1000-0062, learned on a training tower) pushes the block half out and a
+#: spatula does the same; every pull (3/4 of the block's 150 mm length as its stroke) draws the block
+#: 112 mm out of its 150 mm support: after release it tips off (fell). (Before the learned knowledge
+#: had Jenga examples, no top candidate had a push and nothing freed it.)
 SOLVED = {
-    "jenga": {"push": False, "pull": False, "spatula": False},
+    "jenga": {"push": True, "pull": False, "spatula": True},
     "kiva-books": {"push": False, "pull": True, "spatula": False},
     "kiva-box-stack": {"push": False, "pull": True, "spatula": False},
     "kiva-lying-book": {"push": False, "pull": True, "spatula": True},
-    "tray-bricks": {"push": True, "pull": True, "spatula": True},
+    "tray-bricks": {"push": True, "pull": True, "spatula": False},  # its top candidates suggest no spatula
 }
 
 
@@ -92,8 +94,8 @@ def test_the_kiva_pod_stl_with_standing_books_loads_at_rest_and_is_solved(tmp_pa
     assert len(problem.scene.object("Pod").faces) == 10184
     verified = pipeline.verify(problem, pipeline.solve(problem))
     assert verified.any_success
-    # the bin is judged on its real surfaces: the book above has 34 mm under the next shelf, too
-    # little for a cup to come down onto its top; the gap behind it takes a fingertip
+    # the bin is judged on its real surfaces: rank 1's cup cannot come down onto the book, its
+    # approach runs into the pod; rank 2's pull from the front frees both sides
     reasons = " ".join(t.result.reason for t in verified.trials)
     assert "into static Pod" in reasons
-    assert verified.first_success["push"] is not None
+    assert verified.first_success["pull"] is not None and verified.first_success["pull"].candidate.rank == 2

@@ -14,9 +14,9 @@ from tests.conftest import SCENES
 
 @pytest.fixture(scope="module")
 def moved_back(tmp_path_factory):
-    """bread-bin-3000-0011 (development seed 3000), pull: the trial order moves rank 1 back (predicted to
+    """box-corner-7001-0047 (development seed 7001), pull: the trial order moves rank 1 back (predicted to
     fail), rank 2's pull, tried first, reaches the goal; rank 1's does not."""
-    path = write_scene(generate_scene("bread-bin", 3000, 11), tmp_path_factory.mktemp("bin"))
+    path = write_scene(generate_scene("box-corner", 7001, 47), tmp_path_factory.mktemp("corner"))
     return path, evaluate([path], verify=True, ops="pull").scenes[0]
 
 

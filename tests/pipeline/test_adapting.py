@@ -29,9 +29,11 @@ def test_directions_are_named_by_the_nearest_face(up, direction, name):
 
 @pytest.fixture(scope="module")
 def box_corner():
+    """box-corner solved with the taught examples of the other shipped scenes (the learned ones keep only the
+    operations that worked, and none of those near it pushes)."""
     problem = pipeline.load_problem(SCENES / "box-corner.toml")
     with pipeline.open_knowledge() as kb:
-        others = [e for e in kb.examples() if e.scene != "box-corner"]
+        others = [e for e in kb.examples() if e.scene != "box-corner" and e.origin == "taught"]
     solution = pipeline.solve(problem, others)
     return problem, solution
 

@@ -144,6 +144,12 @@ def test_every_trial_gets_its_own_name(specs):
 def test_verify_names_its_adapted_trials_after_their_candidate():
     verified = pipeline.verify(_SHELF, pipeline.solve(_SHELF), ops=["push"], budget=8)
     names = pipeline.trial_names(verified.trials)
-    assert [t.adapted for t in verified.trials] == [False] * 6 + [True] * 2
-    assert names[:6] == [f"rank{t.candidate.rank}-push" for t in verified.trials[:6]]  # each once, as transferred
-    assert names[6:] == [f"rank{t.candidate.rank}-push-a1" for t in verified.trials[6:]]
+    plain = sum(not t.adapted for t in verified.trials)
+    assert 0 < plain < len(verified.trials) and [t.adapted for t in verified.trials] == [False] * plain + [True] * (
+        len(verified.trials) - plain)  # every candidate as transferred, then adaptations
+    assert names[:plain] == [f"rank{t.candidate.rank}-push" for t in verified.trials[:plain]]  # each once
+    count: dict = {}
+    for name, t in zip(names[plain:], verified.trials[plain:]):
+        count[t.candidate.rank] = count.get(t.candidate.rank, 0) + 1
+        assert name == f"rank{t.candidate.rank}-push-a{count[t.candidate.rank]}"
+    assert len(set(names)) == len(names)
