@@ -194,8 +194,9 @@ def verify(
     simulated: list[_Simulated] = []
     with open_verifier(problem, solution.target, actions, check) as verifier:
         impossible = verifier.impossible(ops) if statics else {}
-        orders = {op: _trial_order(verifier, op, solution.candidates) for op in ops if op not in impossible}
-        doubtful = frozenset(op for op, order in orders.items() if order and _predicted_to_fail(verifier, op, order[0]))
+        ordered = {op: _trial_order(verifier, op, solution.candidates) for op in ops if op not in impossible}
+        orders = {op: order for op, (order, _) in ordered.items()}
+        doubtful = frozenset(op for op, (_, every) in ordered.items() if every)
         jobs = sum(len(order) for order in orders.values())
         mm_per_unit = verifier.world.scale * MM_PER_M
 
@@ -305,20 +306,16 @@ def _earlier(simulated: list, op: str, point, vector, stroke_mm, mm_per_unit: fl
     return None
 
 
-def _trial_order(verifier, op: str, candidates) -> list[Candidate]:
+def _trial_order(verifier, op: str, candidates) -> tuple[list[Candidate], bool]:
     """The candidates with a suggestion for ``op``, in the order they are tried: rank order, except
     that those predicted to fail go after the rest (:meth:`sim.verify.Verifier.trial_order`): the
     target, moved rigidly along the suggestion, would meet another object before its goal is exposed,
-    or a pull's cup could not carry its weight and the stroke's acceleration."""
+    or a pull's cup could not carry its weight and the stroke's acceleration. And whether every one of
+    them is predicted to fail (the operation is doubtful)."""
     usable = [c for c in candidates if c.suggestions.get(op) is not None]
     triples = [(op, c.suggestions[op].surface_point, c.suggestions[op].vector) for c in usable]
-    return [usable[i] for i in verifier.trial_order(triples)]
-
-
-def _predicted_to_fail(verifier, op: str, candidate) -> bool:
-    """Whether ``candidate``'s suggestion for ``op`` is predicted to fail before any trial."""
-    s = candidate.suggestions[op]
-    return verifier.predicted_to_fail(op, s.surface_point, s.vector)
+    predicted = [verifier.predicted_to_fail(*t) for t in triples]
+    return [usable[i] for i in verifier.trial_order(triples, predicted)], bool(predicted) and all(predicted)
 
 
 def with_stroke(params, stroke_mm):

@@ -331,10 +331,13 @@ class Verifier:
                 out[op] = bound.reason(target.name, target.mass)
         return out
 
-    def trial_order(self, suggestions) -> list[int]:
+    def trial_order(self, suggestions, predicted=None) -> list[int]:
         """Indices of ``suggestions`` ((op, point, vector) triples) in the order to try them: as given,
-        except that those :meth:`predicted_to_fail` go after the rest, in their order."""
-        return sorted(range(len(suggestions)), key=lambda i: self.predicted_to_fail(*suggestions[i]))
+        except that those :meth:`predicted_to_fail` go after the rest, in their order. ``predicted``: the
+        suggestions' predicted_to_fail when the caller has them already (each costs a plan)."""
+        if predicted is None:
+            predicted = [self.predicted_to_fail(*s) for s in suggestions]
+        return sorted(range(len(suggestions)), key=predicted.__getitem__)
 
     def _goal_travel(self, op: str, vector, params: ActionParams) -> float | None:
         """:func:`sim.actions.goal_travel_mm` in the untouched world (it must be reset), once per
