@@ -402,7 +402,7 @@ def _plan_pull(world, point, direction, stroke_mm, params: ActionParams) -> Plan
     rotation, t = world.pose(target)
     attach = (rotation @ nearest + t) * world.scale  # where that surface point is after settling
     outward = rotation @ normal
-    frame = _frame_z(outward)
+    frame = geometry.frame_z(outward)
     orientation = geometry.quaternion_from_matrix(frame)
     fits, why_not = [], ""
     for cup in params.cups():
@@ -430,15 +430,6 @@ def _plan_pull(world, point, direction, stroke_mm, params: ActionParams) -> Plan
     return reason + " (a pull needs a suction cup on the point)"
 
 
-def _frame_z(axis: np.ndarray) -> np.ndarray:
-    """(3, 3) rotation whose third column is the unit ``axis``."""
-    z = axis / np.linalg.norm(axis)
-    helper = np.eye(3)[int(np.argmin(np.abs(z)))]
-    x = np.cross(helper, z)
-    x /= np.linalg.norm(x)
-    return np.column_stack([x, np.cross(z, x), z])
-
-
 def cup_fits(centre, normal, triangles, diameter, tolerance, mm_per_unit: float = 1.0) -> str:
     """"" when a cup of ``diameter`` lies flat on the mesh at ``centre``, else why not.
 
@@ -449,7 +440,7 @@ def cup_fits(centre, normal, triangles, diameter, tolerance, mm_per_unit: float 
     within ``tolerance`` of the plane (a bump, a step, an edge the disc hangs over, a
     curve bending away all fail).
     """
-    frame = _frame_z(np.asarray(normal, dtype=np.float64))
+    frame = geometry.frame_z(np.asarray(normal, dtype=np.float64))
     offsets = [np.zeros(3)]
     for fraction, count in CUP_RINGS:
         angles = 2.0 * np.pi * np.arange(count) / count
@@ -687,7 +678,7 @@ def place_cup(world: World, effector: Effector, params: ActionParams) -> None:
     rotation = geometry.matrix_from_quaternion(quaternion)
     normal = rotation @ effector.local_normal
     centre = rotation @ effector.local_point + np.asarray(position) + normal * params.cup_height_mm * M_PER_MM / 2.0
-    orientation = geometry.quaternion_from_matrix(_frame_z(normal))
+    orientation = geometry.quaternion_from_matrix(geometry.frame_z(normal))
     p.resetBasePositionAndOrientation(effector.cup_body, centre.tolist(), orientation.tolist(), physicsClientId=world.client)
 
 

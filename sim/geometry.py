@@ -56,6 +56,16 @@ def rotation_angle_deg(matrix) -> float:
     return float(np.degrees(np.arccos(np.clip(cos, -1.0, 1.0))))
 
 
+def frame_z(axis: np.ndarray) -> np.ndarray:
+    """(3, 3) rotation whose third column is the unit ``axis`` (3,); the others are any orthonormal pair
+    (the cup's and fingertip's frame: their axis along ``axis``)."""
+    z = axis / np.linalg.norm(axis)
+    helper = np.eye(3)[int(np.argmin(np.abs(z)))]
+    x = np.cross(helper, z)
+    x /= np.linalg.norm(x)
+    return np.column_stack([x, np.cross(z, x), z])
+
+
 def frame_from_direction(direction, up) -> np.ndarray:
     """(3, 3) proper rotation whose columns are (forward, normal, lateral).
 

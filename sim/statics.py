@@ -58,7 +58,6 @@ import numpy as np
 
 from . import geometry
 from ._bullet import p
-from .actions import _frame_z
 from .geometry import distance_to_surface, winding_numbers
 from .goal import face_samples
 from .params import M_PER_MM, MM_PER_M, ActionParams, CheckParams, CupLimits
@@ -239,7 +238,7 @@ def _probe_poses(faces, radius: float, lift: float, step: float, reach: float, o
         room_u, room_v = half_u - radius * math.cos(math.pi / 16.0), half_v - radius * math.cos(math.pi / 16.0)
         if room_u < 0.0 or room_v < 0.0:
             continue
-        quaternion = geometry.quaternion_from_matrix(_frame_z(normal)).tolist()
+        quaternion = geometry.quaternion_from_matrix(geometry.frame_z(normal)).tolist()
         for i, a in enumerate(_grid(room_u, step)):
             for j, b in enumerate(_grid(room_v, step)):
                 at = centre + a * u + b * v + lift * normal
