@@ -96,11 +96,22 @@ def run_local(jobs, knowledge, settings, collect) -> None:
         collect(*run_scene(job, knowledge, settings))
 
 
-def _worker_init() -> None:
-    """Pool workers ignore Ctrl-C: the parent catches it and terminates them."""
+#: In a spawned pool worker only: the work its initializer was given (:func:`_spawned_pool`), which
+#: :func:`_call` applies to each item. Set once per worker process, never in the parent.
+_WORKER: dict = {}
+
+
+def _worker_init(work) -> None:
+    """Pool workers ignore Ctrl-C (the parent catches it and terminates them) and keep ``work``."""
     import signal
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _WORKER["work"] = work
+
+
+def _call(item):
+    """The worker's ``work(item)``."""
+    return _WORKER["work"](item)
 
 
 @contextlib.contextmanager
@@ -120,14 +131,21 @@ def _sigint_ignored():
 
 
 @contextlib.contextmanager
-def _spawned_pool(processes: int):
-    """A pool of ``processes`` spawned workers that ignore Ctrl-C; terminated if the block raises
-    (Ctrl-C in the parent included), else closed; always joined."""
+def _spawned_pool(processes: int, work):
+    """A pool of ``processes`` spawned workers that ignore Ctrl-C and apply ``work`` to what they are sent
+    (map :func:`_call` over the items); terminated if the block raises (Ctrl-C in the parent included),
+    else closed; always joined.
+
+    ``work`` (with the knowledge it carries: 60 kB pickled for the shipped knowledge) goes to each worker
+    once, when it starts, and the tasks carry only their items. With the knowledge in every task, one task
+    nearly filled the 64 kB pipe to the workers, and Pool.terminate hung once in the test suite: its task
+    thread was blocked writing a task to that pipe, with the workers gone, while terminate joined it
+    (a known race of Pool.terminate, cpython issues 78178 and 96995; small tasks fit the pipe)."""
     import multiprocessing
 
     context = multiprocessing.get_context("spawn")
     with _sigint_ignored():  # spawned children start with Ctrl-C ignored, before the initializer runs
-        pool = context.Pool(processes=processes, initializer=_worker_init)
+        pool = context.Pool(processes=processes, initializer=_worker_init, initargs=(work,))
     try:
         yield pool
     except BaseException:
@@ -146,15 +164,15 @@ def ordered_map(work, items, workers: int):
         for item in items:
             yield work(item)
         return
-    with _spawned_pool(min(workers, len(items))) as pool:
-        yield from pool.imap(work, items, chunksize=1)
+    with _spawned_pool(min(workers, len(items)), work) as pool:
+        yield from pool.imap(_call, items, chunksize=1)
 
 
 def run_pool(jobs, knowledge, settings, workers, collect) -> None:
     """Run the jobs in ``workers`` spawned processes; ``collect`` each result as it arrives."""
     task = functools.partial(run_scene, knowledge=knowledge, settings=settings)
-    with _spawned_pool(min(workers, len(jobs))) as pool:
-        for index, result in pool.imap_unordered(task, jobs, chunksize=1):
+    with _spawned_pool(min(workers, len(jobs)), task) as pool:
+        for index, result in pool.imap_unordered(_call, jobs, chunksize=1):
             collect(index, result)
 
 
