@@ -335,18 +335,20 @@ def goal_travel_mm(world: World, check: CheckParams, op: str, direction: np.ndar
     return None if travel is None else travel * MM_PER_M / scale
 
 
-def cup_start_utilisation(plan_: Plan, mass_kg: float, up: np.ndarray, params: ActionParams) -> float:
+def cup_start_utilisation(plan_: Plan, mass_kg: float, up: np.ndarray, params: ActionParams, resist_n: float = 0.0) -> float:
     """The least the pull's cup must carry as it starts the stroke, as a fraction of what it holds
     (:meth:`CupLimits.load`; over 1 it lets go): the target's weight along the pull (when it lifts)
     plus mass x the stroke's acceleration (``accel_mm_s2``), as a force along the pull's direction
     split into the cup's pull-off and shear. Friction and neighbours only add to it, so a pull
     over 1 fails unless the drive lags behind its set point. Geometry and the target's mass only.
 
-    up : (3,) unit up (world); mass_kg : the target's mass
+    up : (3,) unit up (world); mass_kg : the target's mass; resist_n : a force (N) against the pull's
+    direction to add (the settled contacts' friction, sim.statics.contact_friction_n: an estimate, not
+    a bound, since a squeeze may ease once the target moves)
     """
     direction, normal = plan_.direction, plan_.normal
     lift = max(0.0, float(direction @ up)) * GRAVITY_M_S2
-    force = mass_kg * (lift + params.accel_mm_s2 * M_PER_MM) * direction
+    force = (mass_kg * (lift + params.accel_mm_s2 * M_PER_MM) + resist_n) * direction
     tension = float(force @ normal)
     shear = float(np.linalg.norm(force - tension * normal))
     return plan_.cup.load(tension, shear, 0.0, 0.0)[0]

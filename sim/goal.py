@@ -119,7 +119,7 @@ def _ray_hits(world: World, starts: np.ndarray, ends: np.ndarray, mask: int = SC
     return hits
 
 
-def _any_hit(world: World, starts: np.ndarray, ends: np.ndarray, mask: int = SCENE_MASK) -> np.ndarray:
+def any_hit(world: World, starts: np.ndarray, ends: np.ndarray, mask: int = SCENE_MASK) -> np.ndarray:
     """(n,) bool: the segment from each start to its end (m, world) crosses an object in ``mask``,
     cast both ways (a ray that starts inside a convex shape is not reported by Bullet)."""
     hits = _ray_hits(world, np.concatenate([starts, ends]), np.concatenate([ends, starts]), mask)
@@ -134,7 +134,7 @@ def face_samples(world: World, face: str, check: CheckParams, effectors: bool = 
     """
     start, end = face_rays(world, face, check.grid, check.clearance_mm * M_PER_MM)
     mask = SCENE_MASK | GROUP_EFFECTOR if effectors else SCENE_MASK
-    return start, ~_any_hit(world, start, end, mask)
+    return start, ~any_hit(world, start, end, mask)
 
 
 def exposed_fraction(world: World, face: str, check: CheckParams, effectors: bool = False) -> float:
@@ -162,7 +162,7 @@ def goal_travel_m(world: World, check: CheckParams, direction, longest_m: float,
         offsets = chunk[:, None, None] * direction[None, None, :]
         ok = None
         for start, end in rays:
-            blocked = _any_hit(world, (start[None] + offsets).reshape(-1, 3), (end[None] + offsets).reshape(-1, 3))
+            blocked = any_hit(world, (start[None] + offsets).reshape(-1, 3), (end[None] + offsets).reshape(-1, 3))
             face_ok = 1.0 - blocked.reshape(len(chunk), -1).mean(axis=1) >= check.fraction
             ok = face_ok if ok is None else (ok & face_ok) if world.task.expose_mode == "all" else (ok | face_ok)
         found = np.flatnonzero(ok)

@@ -59,8 +59,8 @@ import numpy as np
 from . import geometry
 from ._bullet import p
 from .geometry import distance_to_surface, winding_numbers
-from .goal import face_samples
-from .params import M_PER_MM, MM_PER_M, ActionParams, CheckParams, CupLimits
+from .goal import any_hit, face_rays
+from .params import M_PER_MM, MM_PER_M, ActionParams, CupLimits
 from .world import GRAVITY_M_S2, SUPPORT_COS, World
 
 #: Pivots of the turning bound: a GRID x GRID grid over the support contacts' bounding box (and
@@ -138,22 +138,64 @@ def need(world: World) -> Need:
 FOOTPRINT_GRID, FOOTPRINT_GAP_MM, FOOTPRINT_ON_MM = 16, 1.0, 0.6
 
 
+@dataclass(frozen=True)
+class Footprint:
+    """The target's footprint samples in the settled scene (m, world): ``start`` / ``end`` (n, 3) of the rays
+    FOOTPRINT_GAP_MM down from its bottom face, ``on_surface`` (n,) where the sample lies on its surface (see
+    :func:`support_samples`), ``com`` (3,) its centre of mass, ``on_area`` whether it rests on an area."""
+
+    start: np.ndarray
+    end: np.ndarray
+    on_surface: np.ndarray
+    com: np.ndarray
+    on_area: bool
+
+
+def footprint(world: World) -> Footprint:
+    """The :class:`Footprint` of the world's target (the world reset)."""
+    on_surface, start, end = _footprint_rays(world)
+    com = np.asarray(p.getBasePositionAndOrientation(world.target.uid, physicsClientId=world.client)[0], dtype=np.float64)
+    resting = on_surface & any_hit(world, start, end)
+    on_area = _inside_distance((start[resting] - com) @ _plane_basis(np.asarray(world.up, dtype=np.float64)).T) > 0.0
+    return Footprint(start, end, on_surface, com, bool(on_area))
+
+
+def carried_off(world: World, shift_m, feet: Footprint | None = None) -> bool | None:
+    """Whether the target (the world reset), moved rigidly by the level part of ``shift_m`` (3,) (m, world),
+    would have its centre of mass outside the convex hull of its footprint samples that still had something
+    within FOOTPRINT_GAP_MM under them there, everything else as it is: let go there, it would tip off what
+    carries it (a block pulled out of a tower past its middle). None when it rests on no area now (fewer than
+    three footprint samples around its centre of mass: balanced on a line or a point). A prediction for
+    ordering trials, not a bound: a target may turn as it slides. ``feet``: :func:`footprint`, if known."""
+    feet = footprint(world) if feet is None else feet
+    if not feet.on_area:
+        return None
+    up = np.asarray(world.up, dtype=np.float64)
+    shift = np.asarray(shift_m, dtype=np.float64)
+    shift = shift - up * float(shift @ up)
+    moved = feet.on_surface & any_hit(world, feet.start + shift, feet.end + shift)
+    return bool(_inside_distance((feet.start[moved] - feet.com) @ _plane_basis(up).T) <= 0.0)
+
+
+def _footprint_rays(world: World) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The footprint's samples: (n,) bool, the sample lies on the target's surface (see support_samples),
+    and the (n, 3) start and end points (m, world) of its ray FOOTPRINT_GAP_MM down from the bottom face."""
+    start, end = face_rays(world, "bottom", FOOTPRINT_GRID, FOOTPRINT_GAP_MM * M_PER_MM)
+    rotation, t = world.pose(world.target)
+    in_file = (start / world.scale - t) @ rotation  # R^T (x - t), row-wise: the file's frame, scene units
+    triangles = world.target.obj.triangles
+    off = distance_to_surface(in_file, triangles) * world.scale * MM_PER_M
+    inside = winding_numbers(in_file, triangles) > 0.5  # under a round side the box's face is in the air
+    return (off <= FOOTPRINT_ON_MM) & inside, start, end
+
+
 def support_samples(world: World) -> np.ndarray:
     """(k, 3) points of the target's bottom face (m, world, settled pose) that lie on its surface with
     something within FOOTPRINT_GAP_MM under them: the part of its footprint that rests on something (a can on
     its side rests on its lowest facet, not on its box's face; Bullet's contact manifold keeps at most four
     points and often fewer, so it is not the footprint)."""
-    check = CheckParams(grid=FOOTPRINT_GRID, clearance_mm=FOOTPRINT_GAP_MM)
-    start, free = face_samples(world, "bottom", check)
-    resting = np.asarray(start)[~free]
-    if len(resting) == 0:
-        return resting
-    rotation, t = world.pose(world.target)
-    in_file = (resting / world.scale - t) @ rotation  # R^T (x - t), row-wise: the file's frame, scene units
-    triangles = world.target.obj.triangles
-    off = distance_to_surface(in_file, triangles) * world.scale * MM_PER_M
-    inside = winding_numbers(in_file, triangles) > 0.5  # under a round side the box's face is in the air
-    return resting[(off <= FOOTPRINT_ON_MM) & inside]
+    on_surface, start, end = _footprint_rays(world)
+    return start[on_surface & any_hit(world, start, end)]
 
 
 def bound(op: str, needed: Need, actions: ActionParams, world: World | None = None) -> Bound:
@@ -292,6 +334,35 @@ def bounds(world: World, actions: ActionParams, ops) -> dict:
     return {op: bound(op, needed, actions, world) for op in ops}
 
 
+#: A settled contact opens (and holds nothing back) when the motion leaves it this steeply: the cosine of
+#: the angle between the motion and the contact's normal into the target, 60 degrees (SUPPORT_COS).
+OPENING_COS = SUPPORT_COS
+
+
+def contact_friction_n(world: World, direction) -> float:
+    """The friction (N) the target's contacts in the settled scene (the world reset) put against its starting
+    to move along ``direction`` (unit, world): mu N times the sliding part of the motion at each contact the
+    motion does not leave (see OPENING_COS), mu the two bodies' coefficients multiplied as pybullet does.
+    Its supports under its weight, and the squeeze of neighbours pressed against it (a book in a packed row,
+    a block under a tower). An estimate for ordering trials, not a bound: a squeeze may ease once it moves."""
+    direction = np.asarray(direction, dtype=np.float64)
+    target = world.target
+    total = 0.0
+    for contact in world.rest_contacts.get(target.uid, ()):
+        normal = np.asarray(contact.normal, dtype=np.float64)
+        along = float(direction @ normal)
+        if along > OPENING_COS:
+            continue
+        mu = _friction(world, target.uid) * _friction(world, contact.other)
+        total += mu * contact.normal_n * float(np.linalg.norm(direction - along * normal))
+    return total
+
+
+def _friction(world: World, uid: int) -> float:
+    """The friction coefficient pybullet holds for body ``uid`` (the square root of the world's, each)."""
+    return float(p.getDynamicsInfo(uid, -1, physicsClientId=world.client)[1])
+
+
 def _plane_basis(up: np.ndarray) -> np.ndarray:
     """(2, 3) two unit vectors spanning the plane normal to ``up``."""
     helper = np.eye(3)[int(np.argmin(np.abs(up)))]
@@ -304,11 +375,8 @@ def _least_friction(world: World) -> float:
     """The least friction coefficient of any two bodies touching in the settled scene (pybullet holds the square
     root of each body's coefficient and multiplies them: World._contact). The least, not the target's own: a
     target on a movable support may slide with it on a slipperier contact below."""
-    def friction(uid: int) -> float:
-        return float(p.getDynamicsInfo(uid, -1, physicsClientId=world.client)[1])
-
     pairs = {(uid, c.other) for uid, points in world.rest_contacts.items() for c in points}
-    return min((friction(a) * friction(b) for a, b in pairs), default=0.0)
+    return min((_friction(world, a) * _friction(world, b) for a, b in pairs), default=0.0)
 
 
 def _inside_distance(points: np.ndarray) -> float:
@@ -366,4 +434,4 @@ def _least_turning(points: np.ndarray, loads: np.ndarray, vertices: np.ndarray) 
     return float(min(np.min(moment / np.maximum(lever, 1e-12)), loads.sum()))
 
 
-__all__ = ["Bound", "Need", "bound", "bounds", "cup_may_fit", "largest_cup", "need"]
+__all__ = ["Bound", "Need", "bound", "bounds", "Footprint", "carried_off", "contact_friction_n", "cup_may_fit", "footprint", "largest_cup", "need"]

@@ -39,7 +39,7 @@ from analogy.task import require_goal
 from . import actions as _actions
 from .errors import GoalAlreadyMetError
 from .goal import Measures, fallen, measure
-from .params import MM_PER_M, ActionParams, CheckParams, PhysicsParams, require_trial_steps
+from .params import M_PER_MM, MM_PER_M, ActionParams, CheckParams, PhysicsParams, require_trial_steps
 from .world import World
 
 #: A world whose every object is within this many mm and degrees of its start, at rest, is the start again
@@ -169,6 +169,7 @@ class Verifier:
         self._own_world = world is None
         self._travel = {}  # (op, direction, longest stroke) -> goal_travel_mm in the untouched world
         self._statics = None  # sim.statics.need of the settled target, computed on first use
+        self._footprint = None  # sim.statics.footprint of the settled target, computed on first use
         if world is not None and (task.target, tuple(task.static)) != (world.task.target, tuple(world.task.static)):
             raise BadValueError("the world was built for another task (target or static objects differ): build a World for this task")
         self.world = world if world is not None else World(scene, task, physics)
@@ -305,13 +306,43 @@ class Verifier:
         planned = _actions.plan(self.world, op, point, vector, params)
         if isinstance(planned, str):
             return None
-        return _actions.cup_start_utilisation(planned, self.world.target.mass, self.world.up, params) > 1.0
+        from . import statics
+
+        resist = statics.contact_friction_n(self.world, planned.direction)
+        return _actions.cup_start_utilisation(planned, self.world.target.mass, self.world.up, params, resist) > 1.0
+
+    def carried_off(self, op: str, point, vector, actions: ActionParams | None = None) -> bool | None:
+        """For a push or pull that carries the target: True when the target, moved rigidly by the trial's
+        stroke along the motion (:func:`sim.actions.motion`), would have its centre of mass beyond what
+        carries it, so that it tips off when let go and the trial fails on "fell" (a Jenga block pulled
+        out past its middle; :func:`sim.statics.carried_off`); False when it stays carried; None when
+        ``op`` does not carry the target, the suggestion cannot be planned or the target rests on no area."""
+        from . import statics
+
+        params = actions if actions is not None else self.actions
+        op, point, vector = _actions.check_suggestion(op, point, vector)
+        direction = _unit(vector)
+        moving = None if direction is None else _actions.motion(self.world, op, direction)
+        if moving is None:
+            return None
+        self.world.reset()
+        automatic = params.stroke_mm is None and params.goal_margin_mm is not None
+        planned = _actions.plan(self.world, op, point, vector, params,
+                                self._goal_travel(op, vector, params) if automatic else None)
+        if isinstance(planned, str):
+            return None
+        along, scale = moving
+        if self._footprint is None:
+            self._footprint = statics.footprint(self.world)
+        return statics.carried_off(self.world, along * planned.stroke_mm * M_PER_MM * scale, self._footprint)
 
     def predicted_to_fail(self, op: str, point, vector) -> bool:
         """True when a test without simulation says the suggestion will fail: its target would not reach
-        its goal before meeting another object (:meth:`goal_before_contact` False), or a pull's cup could
-        not carry it (:meth:`cup_overloaded` True)."""
-        return self.goal_before_contact(op, vector) is False or self.cup_overloaded(op, point, vector) is True
+        its goal before meeting another object (:meth:`goal_before_contact` False), a pull's cup could
+        not carry it (:meth:`cup_overloaded` True), or the stroke would carry it off what carries it
+        (:meth:`carried_off` True)."""
+        return (self.goal_before_contact(op, vector) is False or self.cup_overloaded(op, point, vector) is True
+                or self.carried_off(op, point, vector) is True)
 
     def impossible(self, ops, actions: ActionParams | None = None) -> dict:
         """op -> why, for each of ``ops`` that no action can do: the least force moving the target needs

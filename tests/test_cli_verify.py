@@ -87,7 +87,7 @@ def test_render_writes_a_picture_per_trial_and_a_contact_sheet(capsys, kb, tmp_p
 
 
 def test_render_writes_one_file_per_trial_even_for_a_candidate_tried_again_adapted(capsys, tmp_path):
-    # books-shelf-2's pushes all fail: after the candidates, some are tried again adapted, rank 5 twice
+    # books-shelf-2's pushes all fail: after the candidates, some are tried again adapted, one of them twice
     folder = tmp_path / "renders"
     code, out, err = cli(capsys, "solve", SCENES / "books-shelf-2.toml", "--verify", "--ops", "push", "--budget", "7",
                          "--render", folder, "--quiet", "--json")
@@ -98,7 +98,10 @@ def test_render_writes_one_file_per_trial_even_for_a_candidate_tried_again_adapt
         if "adapted" in t:
             adapted[t["rank"]] = adapted.get(t["rank"], 0) + 1
         names.append(f"rank{t['rank']}-push" + (f"-a{adapted[t['rank']]}" if "adapted" in t else ""))
-    assert {"rank5-push", "rank5-push-a1", "rank5-push-a2"} <= set(names)  # once named alike, later ones overwrote
+    twice = [rank for rank, count in adapted.items() if count >= 2]
+    assert twice, data["trials"]
+    rank = twice[0]
+    assert {f"rank{rank}-push", f"rank{rank}-push-a1", f"rank{rank}-push-a2"} <= set(names)  # once named alike, later ones overwrote
     expected = {f"books-shelf-2-{name}.png" for name in names} | {"books-shelf-2-trials.png"}
     assert {p.name for p in folder.iterdir()} == expected and len(expected) == len(data["trials"]) + 1
     assert sorted(data["images"]) == sorted(str(folder / name) for name in expected)

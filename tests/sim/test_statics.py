@@ -212,3 +212,81 @@ def test_a_pull_the_dense_search_misses_is_not_ruled_out(tmp_path, family, index
         assert largest_cup(verifier.world, verifier.actions).diameter_mm >= cup_mm
         result = verifier.trial("pull", point, vector, verifier.actions.with_overrides(stroke_mm=stroke_mm))
         assert result.success and result.cup_mm == cup_mm, result.reason
+
+
+# ----------------------------------------------------------------------------- predictions for the trial order
+def shelf_block():
+    """A 200 mm block lying on a static 200 mm shelf board of the same length, free above: the centre of
+    mass is over the board until the block has moved 100 mm along x (half its length, as a Jenga block
+    pulled out of its layer); the grid of its footprint samples is 12.5 mm, so between 100 - 12.5 and
+    100 + 12.5 mm the answer may go either way."""
+    objects = [box("Board", [-100, -20, -50], [100, 0, 50]), box("Block", [-100, 0, -25], [100, 30, 25])]
+    return make(objects, static=("Board",), target="Block", expose=("bottom",))
+
+
+@pytest.mark.parametrize(("shift_mm", "off"), [(0.0, False), (40.0, False), (80.0, False), (120.0, True),
+                                               (160.0, True), (-120.0, True)])
+def test_a_block_is_carried_off_its_board_once_its_centre_of_mass_leaves_it(shift_mm, off):
+    from sim.statics import carried_off
+
+    scene, task = shelf_block()
+    with Verifier(scene, task) as verifier:
+        verifier.world.reset()
+        assert carried_off(verifier.world, [shift_mm / 1000.0, 0.0, 0.0]) is off
+        # along z the board is 100 mm deep under a 50 mm block: 40 mm still carries it, 60 mm does not
+        assert carried_off(verifier.world, [0.0, 0.0, 0.04]) is False
+        assert carried_off(verifier.world, [0.0, 0.0, 0.06]) is True
+
+
+def test_only_the_level_part_of_a_shift_counts_and_a_wide_floor_always_carries():
+    from sim.statics import carried_off
+
+    scene, task = cube(5.0)
+    with Verifier(scene, task) as verifier:
+        verifier.world.reset()
+        assert carried_off(verifier.world, [0.0, 0.5, 0.0]) is False  # straight up: it lands where it was
+        assert carried_off(verifier.world, [0.15, 0.0, 0.15]) is False  # the floor reaches 800 mm out
+    scene, task = shelf_block()
+    with Verifier(scene, task) as verifier:
+        verifier.world.reset()
+        assert carried_off(verifier.world, [0.12, 0.3, 0.0]) is True  # lifted, but let go beyond the board
+
+
+def test_a_can_on_its_side_rests_on_the_band_of_its_lowest_facets_and_is_carried_off_its_floors_end():
+    from sim.statics import carried_off, footprint
+
+    objects = [floor(half=500), cylinder("Can", [0, 40, 0], 40.0, 120.0, axis="x")]
+    scene, task = make(objects, static=("Floor",), target="Can", expose=("bottom",))
+    with Verifier(scene, task) as verifier:
+        verifier.world.reset()
+        assert footprint(verifier.world).on_area
+        assert carried_off(verifier.world, [0.2, 0.0, 0.0]) is False
+        assert carried_off(verifier.world, [0.6, 0.0, 0.0]) is True  # the floor ends 500 mm out
+
+
+def test_the_verifier_predicts_a_long_pull_off_the_board_and_not_a_short_one():
+    scene, task = shelf_block()
+    with Verifier(scene, task) as verifier:
+        end, out = [100.0, 15.0, 0.0], [1.0, 0.0, 0.0]
+        # the automatic stroke of a pull: 0.75 x its 200 mm extent, clamped to 150 mm: past the middle
+        assert verifier.carried_off("pull", end, out) is True
+        assert verifier.predicted_to_fail("pull", end, out)
+        assert verifier.carried_off("pull", end, out, verifier.actions.with_overrides(stroke_mm=50.0)) is False
+        assert verifier.carried_off("spatula", end, out) is None  # a blade lifts, it does not carry
+        result = verifier.trial("pull", end, out)  # and in physics it falls off when let go
+        assert not result.success and "fell" in result.failures, result.reason
+
+
+def test_contact_friction_is_mu_times_every_load_the_motion_slides_over():
+    """A 10 kg box on a floor under a 5 kg box, friction 0.5 everywhere: sliding it sideways rubs on the
+    floor under 15 kg and under the top box's 5 kg, mu (15 + 5) g = 98 N; lifting it leaves the floor and
+    slides nothing sideways (the top box's contact is pressed, not slid)."""
+    from sim.statics import contact_friction_n
+
+    objects = [floor(half=500), box("Box", [-100, 0, -100], [100, 100, 100]), box("Top", [-80, 100, -80], [80, 150, 80])]
+    scene, task = make(objects, static=("Floor",), target="Box", expose=("top",),
+                       extra={"physics": {"objects": {"Box": {"mass": 10.0}, "Top": {"mass": 5.0}}}})  # fmt: skip
+    with Verifier(scene, task) as verifier:
+        verifier.world.reset()
+        assert contact_friction_n(verifier.world, np.array([1.0, 0.0, 0.0])) == pytest.approx(MU * 20.0 * G, rel=0.02)
+        assert contact_friction_n(verifier.world, np.array([0.0, 1.0, 0.0])) == pytest.approx(0.0, abs=1e-6)
