@@ -468,3 +468,36 @@ def test_a_world_of_more_movable_objects_than_the_limit_is_refused_before_it_is_
     with pytest.raises(SceneFileError, match=f"the scene has {MAX_BODIES + 1} objects"):
         World(scene, task)
     assert connected == []
+
+
+def test_a_world_reads_its_model_files_as_they_are_when_it_is_built(tmp_path):
+    """pybullet caches the model files a physics client reads (World._configure turns it on, so a Jenga
+    tower's blocks share one read of their URDF); each world has its own client, so a world built after the
+    file changed has the new shape, never the one an earlier world read."""
+    from analogy.scene import load_scene
+    from analogy.task import load_task
+
+    slab = floor()
+    lines = ["o Floor"] + [f"v {x} {y} {z}" for x, y, z in slab.vertices] + [f"f {a + 1} {b + 1} {c + 1}" for a, b, c in slab.faces]
+    (tmp_path / "floor.obj").write_text("\n".join(lines) + "\n", encoding="utf-8")
+    path = tmp_path / "cube.toml"
+    path.write_text('[scene]\nunit = "mm"\nup = "y"\nstatic = ["Floor"]\nfile = "floor.obj"\n'
+                    '[[scene.models]]\nfile = "cube.urdf"\nname = "Cube"\nposition = [0, 1, 0]\n', encoding="utf-8")
+    quads = [(0, 1, 3, 2), (4, 6, 7, 5), (0, 4, 5, 1), (2, 3, 7, 6), (0, 2, 6, 4), (1, 5, 7, 3)]
+    sizes = []
+    for side_m in (0.04, 0.08):
+        corners = [(x, y, z) for x in (0, side_m) for y in (0, side_m) for z in (0, side_m)]
+        lines = [f"v {x} {y} {z}" for x, y, z in corners]
+        lines += [f"f {a + 1} {b + 1} {c + 1}\nf {a + 1} {c + 1} {d + 1}" for a, b, c, d in quads]
+        (tmp_path / "cube.obj").write_text("\n".join(lines) + "\n", encoding="utf-8")
+        (tmp_path / "cube.urdf").write_text(  # the centre of mass in the cube's middle, so it stands
+            f'<?xml version="1.0"?><robot name="cube"><link name="base"><inertial><origin xyz="{side_m / 2} '
+            f'{side_m / 2} {side_m / 2}"/><mass value="0.1"/><inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" '
+            'izz="1e-4"/></inertial><collision><geometry><mesh filename="cube.obj"/></geometry></collision></link></robot>',
+            encoding="utf-8")
+        task = load_task(path)
+        scene = load_scene(task.scene_file, task.unit, task.up, models=task.models)
+        with World(scene, task) as world:
+            low, high = p.getAABB(world.body("Cube").uid, physicsClientId=world.client)
+            sizes.append(float(high[0] - low[0]) * 1000.0)
+    assert sizes[1] - sizes[0] == pytest.approx(40.0, abs=0.01)  # pybullet's AABB adds the shape's margin to both
