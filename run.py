@@ -803,7 +803,8 @@ def build_parser() -> argparse.ArgumentParser:
     v = p.add_argument_group("physics verification (pybullet, headless)")
     v.add_argument("--verify", action="store_true",
                    help="simulate each operation's candidates in rank order until one exposes the goal faces "
-                        "(a push or pull whose target would meet something before its goal, moved along it, "
+                        "(a suggestion the trial would refuse, its effector unable to get to the point, "
+                        "a push or pull whose target would meet something before its goal, moved along it, "
                         "or would be carried off what carries it, or a pull whose cup could not carry the "
                         "target's weight, acceleration and contact friction, goes last); "
                         "exit 1 when no operation succeeds")

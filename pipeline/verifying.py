@@ -309,12 +309,14 @@ def _earlier(simulated: list, op: str, point, vector, stroke_mm, mm_per_unit: fl
 def _trial_order(verifier, op: str, candidates) -> tuple[list[Candidate], bool]:
     """The candidates with a suggestion for ``op``, in the order they are tried: rank order, except
     that those predicted to fail go after the rest (:meth:`sim.verify.Verifier.trial_order`): the
-    target, moved rigidly along the suggestion, would meet another object before its goal is exposed,
-    or a pull's cup could not carry its weight and the stroke's acceleration. And whether every one of
-    them is predicted to fail (the operation is doubtful)."""
+    trial would refuse it (its effector cannot get to the point), the target, moved rigidly along the
+    suggestion, would meet another object before its goal is exposed, a pull's cup could not carry its
+    weight and the stroke's acceleration, or the stroke would carry the target off what carries it. And
+    whether every one of them is predicted to fail (the operation is doubtful)."""
     usable = [c for c in candidates if c.suggestions.get(op) is not None]
     triples = [(op, c.suggestions[op].surface_point, c.suggestions[op].vector) for c in usable]
-    predicted = [verifier.predicted_to_fail(*t) for t in triples]
+    predicted = [verifier.predicted_to_fail(*t, with_stroke(verifier.actions, c.suggestions[op].stroke_mm))
+                 for t, c in zip(triples, usable)]
     return [usable[i] for i in verifier.trial_order(triples, predicted)], bool(predicted) and all(predicted)
 
 

@@ -223,10 +223,8 @@ class Verifier:
         op, point, vector = _actions.check_suggestion(op, point, vector)
         start = time.perf_counter()
         world = self.world
-        world.reset()
         suggestion = dict(op=op, point=_tuple(point), vector=_tuple(vector))
-        automatic = params.stroke_mm is None and params.goal_margin_mm is not None
-        planned = _actions.plan(world, op, point, vector, params, self._goal_travel(op, vector, params) if automatic else None)
+        planned = self._plan(op, point, vector, params)
         if isinstance(planned, str):
             untouched = self.baseline
             return TrialResult(
@@ -325,10 +323,7 @@ class Verifier:
         moving = None if direction is None else _actions.motion(self.world, op, direction)
         if moving is None:
             return None
-        self.world.reset()
-        automatic = params.stroke_mm is None and params.goal_margin_mm is not None
-        planned = _actions.plan(self.world, op, point, vector, params,
-                                self._goal_travel(op, vector, params) if automatic else None)
+        planned = self._plan(op, point, vector, params)
         if isinstance(planned, str):
             return None
         along, scale = moving
@@ -336,13 +331,33 @@ class Verifier:
             self._footprint = statics.footprint(self.world)
         return statics.carried_off(self.world, along * planned.stroke_mm * M_PER_MM * scale, self._footprint)
 
-    def predicted_to_fail(self, op: str, point, vector) -> bool:
-        """True when a test without simulation says the suggestion will fail: its target would not reach
-        its goal before meeting another object (:meth:`goal_before_contact` False), a pull's cup could
-        not carry it (:meth:`cup_overloaded` True), or the stroke would carry it off what carries it
+    def rejected(self, op: str, point, vector, actions: ActionParams | None = None) -> str | None:
+        """Why :meth:`trial` would refuse the suggestion before simulating anything (its plan,
+        :func:`sim.actions.plan`, gives a reason: the effector cannot get to the point, no cup lies flat
+        there), or None when it can be planned. The same plan as the trial's, with the same ``actions``
+        (a learned stroke sets a blade's length), so this is certain, not a prediction."""
+        params = actions if actions is not None else self.actions
+        op, point, vector = _actions.check_suggestion(op, point, vector)
+        planned = self._plan(op, point, vector, params)
+        return planned if isinstance(planned, str) else None
+
+    def _plan(self, op: str, point: np.ndarray, vector: np.ndarray, params: ActionParams):
+        """The trial's plan of the suggestion in the untouched world (reset here): :func:`sim.actions.plan`
+        with the goal's travel as the stroke when ``params`` leave it automatic, or the reason (str) why
+        it cannot be carried out."""
+        self.world.reset()
+        automatic = params.stroke_mm is None and params.goal_margin_mm is not None
+        return _actions.plan(self.world, op, point, vector, params,
+                             self._goal_travel(op, vector, params) if automatic else None)
+
+    def predicted_to_fail(self, op: str, point, vector, actions: ActionParams | None = None) -> bool:
+        """True when a test without simulation says the suggestion will fail: the trial would refuse it
+        (:meth:`rejected`, with the trial's ``actions``), its target would not reach its goal before
+        meeting another object (:meth:`goal_before_contact` False), a pull's cup could not carry it
+        (:meth:`cup_overloaded` True), or the stroke would carry it off what carries it
         (:meth:`carried_off` True)."""
-        return (self.goal_before_contact(op, vector) is False or self.cup_overloaded(op, point, vector) is True
-                or self.carried_off(op, point, vector) is True)
+        return (self.rejected(op, point, vector, actions) is not None or self.goal_before_contact(op, vector) is False
+                or self.cup_overloaded(op, point, vector) is True or self.carried_off(op, point, vector) is True)
 
     def impossible(self, ops, actions: ActionParams | None = None) -> dict:
         """op -> why, for each of ``ops`` that no action can do: the least force moving the target needs

@@ -110,8 +110,9 @@ def test_goal_travel_is_the_shortest_rigid_motion_that_exposes_the_goal(three_bo
         assert verifier.goal_before_contact("pull", [0, 0, 1]) is True
         assert verifier.goal_before_contact("spatula", [0, 0, 1]) is None
         # candidates whose motion runs into something are tried after the others, each group in order
+        # (these pushes are refused as well: a fingertip cannot start between the books)
         order = verifier.trial_order([("push", [-20, 90, 0], [1, 0, 0]), ("pull", [0, 90, 75], [0, 0, 1]),
-                                      ("push", [20, 90, 0], [-1, 0, 0]), ("spatula", [0, 0, 75], [0, 0, 1])])
+                                      ("push", [20, 90, 0], [-1, 0, 0]), ("spatula", [0, 0, 75], [0, 0, -1])])
         assert order == [1, 3, 0, 2]
 
 

@@ -56,6 +56,39 @@ def test_failures_name_the_conditions(wall_box):
         assert verifier.trial("pull", [150, 50, 0], [1, 0, 0]).failures == ("rejected",)
 
 
+#: Suggestions on wall_box, some of which the trial refuses before simulating (the comments say why).
+PLANNED_OR_NOT = [
+    ("pull", [100, 50, 0], [1, 0, 0]),
+    ("pull", [150, 50, 0], [1, 0, 0]),  # 50 mm from the box
+    ("pull", [0, 50, 0], [1, 0, 0]),  # the face against the wall: no cup gets there
+    ("push", [100, 50, 0], [-1, 0, 0]),
+    ("push", [100, 50, 0], [1, 0, 0]),  # points out of the box
+    ("push", [50, 100, 0], [0, -1, 0]),
+    ("spatula", [100, 0, 0], [-1, 0, 0]),
+    ("spatula", [50, 0, 0], [0, 1, 0]),  # a blade driven up would start inside the floor
+    ("pull", [50, 100, 0], [0, 0, 0]),  # no direction
+]
+
+
+@pytest.mark.parametrize("stroke_mm", [None, 30.0])
+def test_rejected_says_why_exactly_when_the_trial_refuses_the_suggestion(wall_box, stroke_mm):
+    """Verifier.rejected runs the trial's plan, so it is certain: a reason iff the trial is refused
+    before any step, the same reason; such suggestions are tried after those that can be planned."""
+    scene, task = wall_box
+    with Verifier(scene, task) as verifier:
+        actions = verifier.actions if stroke_mm is None else verifier.actions.with_overrides(stroke_mm=stroke_mm)
+        reasons = [verifier.rejected(op, point, vector, actions) for op, point, vector in PLANNED_OR_NOT]
+        for (op, point, vector), reason in zip(PLANNED_OR_NOT, reasons):
+            result = verifier.trial(op, point, vector, actions)
+            assert (result.stage == "rejected") == (reason is not None), (op, point, vector, result.reason)
+            if reason is not None:
+                assert reason == result.reason and result.steps == 0
+                assert verifier.predicted_to_fail(op, point, vector, actions)
+        assert sum(r is not None for r in reasons) == 5  # the five commented ones, and only those
+        order = verifier.trial_order(PLANNED_OR_NOT[:3])
+        assert order[0] == 0 and sorted(order[1:]) == [1, 2]
+
+
 def test_final_pose_moves_the_file_vertices_onto_the_body(wall_box):
     """position/quaternion take the object's vertices as written to where the body is."""
     scene, task = wall_box
