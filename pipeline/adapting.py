@@ -17,7 +17,8 @@ how the trial failed:
   shorter stroke, then move the point.
 
 :func:`variants` lists them for one failed trial; :func:`pipeline.verify`
-spends what is left of the per-operation trial budget on them, in rank order.
+spends what is left of the per-operation trial budget on them, in rank order,
+round robin, those predicted to fail (:meth:`sim.verify.Verifier.predicted_to_fail`) last.
 Every variant says what changed (:class:`Adaptation`), so a success can be
 reported and stored with it. Units: scene units for points, mm for reported
 distances and strokes, degrees for angles; scene frame throughout.

@@ -173,7 +173,8 @@ def verify(
     budget     : at most this many trials per operation, candidates and adaptations together
                  (None: every candidate, and no adaptation limit beyond the variants)
     adapt      : when every candidate of an operation failed, spend the rest of the budget on small
-                 changes of the failed ones, in rank order, round robin (:mod:`pipeline.adapting`);
+                 changes of the failed ones, in rank order, round robin, those predicted to fail last
+                 (:mod:`pipeline.adapting`);
                  not with ``verify_all``, which shows the candidates as they are
     record     : record(verifier, trial, recorder) after each trial, the trial having been run
                  with a :class:`sim.recording.Recorder` (the browser viewer replays them); results
@@ -336,7 +337,9 @@ def _recorder():
 def _adapt(problem, solution: Solution, op: str, failed: list, verifier, left: int | None, run) -> Trial | None:
     """Variants of the failed candidates of ``op`` run (``run``, as verify's) round robin in rank order
     until one succeeds (returned) or ``left`` trials are spent (None); a candidate that pressed on the
-    target in vain (:func:`pipeline.adapting.pressed_in_vain`) has none."""
+    target in vain (:func:`pipeline.adapting.pressed_in_vain`) has none. As with the candidates, the
+    variants predicted to fail (:meth:`sim.verify.Verifier.predicted_to_fail`) wait: they are run, round
+    robin in the same order, once every other variant has been."""
     params = verifier.actions
     limits = (params.stroke_min_mm, params.stroke_max_mm)
     queues = [
@@ -344,22 +347,28 @@ def _adapt(problem, solution: Solution, op: str, failed: list, verifier, left: i
                                              solution.fractions, limits)]
         for t in failed if not pressed_in_vain(solution.target, t.result, params.force_n)
     ]
+    waiting: list[list] = [[] for _ in queues]
     spent = 0
-    while any(queues) and (left is None or spent < left):
-        for queue in queues:
-            if not queue or (left is not None and spent >= left):
-                continue
-            candidate, variant = queue.pop(0)
-            stroke = variant.adaptation.stroke_mm
-            if stroke is None:
-                stroke = candidate.suggestions[op].stroke_mm  # a learned stroke stays unless changed
-            actions = with_stroke(params, stroke)
-            trial, new = run(candidate, op, variant.point, variant.vector, actions, variant.adaptation)
-            if not new:
-                continue  # the same suggestion as an earlier trial: no new information, no budget
-            spent += 1
-            if trial.result.success:
-                return trial
+    for first_pass in (True, False):
+        rounds = queues if first_pass else waiting
+        while any(rounds) and (left is None or spent < left):
+            for i, queue in enumerate(rounds):
+                if not queue or (left is not None and spent >= left):
+                    continue
+                candidate, variant = queue.pop(0)
+                stroke = variant.adaptation.stroke_mm
+                if stroke is None:
+                    stroke = candidate.suggestions[op].stroke_mm  # a learned stroke stays unless changed
+                actions = with_stroke(params, stroke)
+                if first_pass and verifier.predicted_to_fail(op, variant.point, variant.vector, actions):
+                    waiting[i].append((candidate, variant))
+                    continue
+                trial, new = run(candidate, op, variant.point, variant.vector, actions, variant.adaptation)
+                if not new:
+                    continue  # the same suggestion as an earlier trial: no new information, no budget
+                spent += 1
+                if trial.result.success:
+                    return trial
     return None
 
 

@@ -153,3 +153,25 @@ def test_verify_names_its_adapted_trials_after_their_candidate():
         count[t.candidate.rank] = count.get(t.candidate.rank, 0) + 1
         assert name == f"rank{t.candidate.rank}-push-a{count[t.candidate.rank]}"
     assert len(set(names)) == len(names)
+
+
+def test_adapted_variants_predicted_to_fail_are_tried_after_the_others():
+    """bread-2's spatula: every candidate fails, and of its variants those the trial order's tests
+    predict to fail (most of them blade starts inside the bin) wait until every other has been tried."""
+    from pipeline.verifying import with_stroke
+    from tests.conftest import ROOT
+
+    problem = pipeline.load_problem(ROOT / "scenes" / "bread-2.toml")
+    with pipeline.open_knowledge() as kb:
+        solution = pipeline.solve(problem, kb.examples())
+    verified = pipeline.verify(problem, solution, ops=["spatula"], budget=None)
+    adapted = [t for t in verified.trials if t.adaptation is not None]
+    assert adapted and verified.first_success["spatula"] is adapted[-1]  # an adaptation succeeded
+    with pipeline.open_verifier(problem) as verifier:
+        flags = []
+        for t in adapted:
+            stroke = t.adaptation.stroke_mm if t.adaptation.stroke_mm is not None else t.candidate.suggestions["spatula"].stroke_mm
+            flags.append(verifier.predicted_to_fail("spatula", t.result.point, t.result.vector,
+                                                    with_stroke(verifier.actions, stroke)))
+    assert flags == sorted(flags)  # none predicted to fail before one that is not
+    assert not flags[-1]  # the success was found before any waiting variant was run
