@@ -107,14 +107,15 @@ class Bound:
         return f"moving {target} ({mass_kg:.2f} kg) at all needs {self.need.text()}; {self.effector} at most {self.gives_n:.1f} N"
 
 
-def need(world: World) -> Need:
-    """The bounds of the module on the world's target in its settled state (the world reset)."""
+def need(world: World, feet: "Footprint | None" = None) -> Need:
+    """The bounds of the module on the world's target in its settled state (the world reset). ``feet``: its
+    :func:`footprint`, if known."""
     target = world.target
     weight = target.mass * GRAVITY_M_S2
     up = np.asarray(world.up, dtype=np.float64)
     supports = [c for c in world.rest_contacts.get(target.uid, ()) if float(np.dot(c.normal, up)) > SUPPORT_COS]
     load = sum(c.normal_n * float(np.dot(c.normal, up)) for c in supports)
-    footprint = support_samples(world)
+    footprint = support_samples(world, feet)
     if not supports or len(footprint) == 0:
         return Need(weight, weight, 0.0, 0.0, 0.0)
     com = np.asarray(p.getBasePositionAndOrientation(target.uid, physicsClientId=world.client)[0], dtype=np.float64)
@@ -142,11 +143,13 @@ FOOTPRINT_GRID, FOOTPRINT_GAP_MM, FOOTPRINT_ON_MM = 16, 1.0, 0.6
 class Footprint:
     """The target's footprint samples in the settled scene (m, world): ``start`` / ``end`` (n, 3) of the rays
     FOOTPRINT_GAP_MM down from its bottom face, ``on_surface`` (n,) where the sample lies on its surface (see
-    :func:`support_samples`), ``com`` (3,) its centre of mass, ``on_area`` whether it rests on an area."""
+    :func:`support_samples`), ``resting`` (n,) where it also has something within the gap under it, ``com``
+    (3,) its centre of mass, ``on_area`` whether it rests on an area."""
 
     start: np.ndarray
     end: np.ndarray
     on_surface: np.ndarray
+    resting: np.ndarray
     com: np.ndarray
     on_area: bool
 
@@ -157,7 +160,7 @@ def footprint(world: World) -> Footprint:
     com = np.asarray(p.getBasePositionAndOrientation(world.target.uid, physicsClientId=world.client)[0], dtype=np.float64)
     resting = on_surface & any_hit(world, start, end)
     on_area = _inside_distance((start[resting] - com) @ _plane_basis(np.asarray(world.up, dtype=np.float64)).T) > 0.0
-    return Footprint(start, end, on_surface, com, bool(on_area))
+    return Footprint(start, end, on_surface, resting, com, bool(on_area))
 
 
 def carried_off(world: World, shift_m, feet: Footprint | None = None) -> bool | None:
@@ -189,13 +192,13 @@ def _footprint_rays(world: World) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return (off <= FOOTPRINT_ON_MM) & inside, start, end
 
 
-def support_samples(world: World) -> np.ndarray:
+def support_samples(world: World, feet: Footprint | None = None) -> np.ndarray:
     """(k, 3) points of the target's bottom face (m, world, settled pose) that lie on its surface with
     something within FOOTPRINT_GAP_MM under them: the part of its footprint that rests on something (a can on
     its side rests on its lowest facet, not on its box's face; Bullet's contact manifold keeps at most four
-    points and often fewer, so it is not the footprint)."""
-    on_surface, start, end = _footprint_rays(world)
-    return start[on_surface & any_hit(world, start, end)]
+    points and often fewer, so it is not the footprint). ``feet``: the target's :func:`footprint`, if known."""
+    feet = footprint(world) if feet is None else feet
+    return feet.start[feet.resting]
 
 
 def bound(op: str, needed: Need, actions: ActionParams, world: World | None = None) -> Bound:

@@ -327,9 +327,7 @@ class Verifier:
         if isinstance(planned, str):
             return None
         along, scale = moving
-        if self._footprint is None:
-            self._footprint = statics.footprint(self.world)
-        return statics.carried_off(self.world, along * planned.stroke_mm * M_PER_MM * scale, self._footprint)
+        return statics.carried_off(self.world, along * planned.stroke_mm * M_PER_MM * scale, self._feet())
 
     def rejected(self, op: str, point, vector, actions: ActionParams | None = None) -> str | None:
         """Why :meth:`trial` would refuse the suggestion before simulating anything (its plan,
@@ -350,6 +348,15 @@ class Verifier:
         return _actions.plan(self.world, op, point, vector, params,
                              self._goal_travel(op, vector, params) if automatic else None)
 
+    def _feet(self):
+        """:func:`sim.statics.footprint` of the settled target (the world must be reset), computed once: the
+        statics' bounds and the carried-off prediction read the same samples."""
+        if self._footprint is None:
+            from . import statics
+
+            self._footprint = statics.footprint(self.world)
+        return self._footprint
+
     def predicted_to_fail(self, op: str, point, vector, actions: ActionParams | None = None) -> bool:
         """True when a test without simulation says the suggestion will fail: the trial would refuse it
         (:meth:`rejected`, with the trial's ``actions``), its target would not reach its goal before
@@ -368,7 +375,7 @@ class Verifier:
         params = actions if actions is not None else self.actions
         self.world.reset()
         if self._statics is None:
-            self._statics = statics.need(self.world)
+            self._statics = statics.need(self.world, self._feet())
         target = self.world.target
         out = {}
         for op in ops:
