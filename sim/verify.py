@@ -170,6 +170,7 @@ class Verifier:
         self._travel = {}  # (op, direction, longest stroke) -> goal_travel_mm in the untouched world
         self._statics = None  # sim.statics.need of the settled target, computed on first use
         self._footprint = None  # sim.statics.footprint of the settled target, computed on first use
+        self._plans: dict = {}  # (op, point, vector, actions) -> the trial's plan or why not (Verifier._plan)
         if world is not None and (task.target, tuple(task.static)) != (world.task.target, tuple(world.task.static)):
             raise BadValueError("the world was built for another task (target or static objects differ): build a World for this task")
         self.world = world if world is not None else World(scene, task, physics)
@@ -342,11 +343,15 @@ class Verifier:
     def _plan(self, op: str, point: np.ndarray, vector: np.ndarray, params: ActionParams):
         """The trial's plan of the suggestion in the untouched world (reset here): :func:`sim.actions.plan`
         with the goal's travel as the stroke when ``params`` leave it automatic, or the reason (str) why
-        it cannot be carried out."""
+        it cannot be carried out. Planned once per suggestion and settings: every trial starts from the
+        same settled scene, so the trial order's tests and the trial itself share it."""
         self.world.reset()
-        automatic = params.stroke_mm is None and params.goal_margin_mm is not None
-        return _actions.plan(self.world, op, point, vector, params,
-                             self._goal_travel(op, vector, params) if automatic else None)
+        key = (op, np.asarray(point, dtype=np.float64).tobytes(), np.asarray(vector, dtype=np.float64).tobytes(), params)
+        if key not in self._plans:
+            automatic = params.stroke_mm is None and params.goal_margin_mm is not None
+            self._plans[key] = _actions.plan(self.world, op, point, vector, params,
+                                             self._goal_travel(op, vector, params) if automatic else None)
+        return self._plans[key]
 
     def _feet(self):
         """:func:`sim.statics.footprint` of the settled target (the world must be reset), computed once: the

@@ -262,3 +262,17 @@ def test_a_trial_stops_settling_once_something_fell_below_all_the_furniture(monk
         return float(result.fell[0].split("dropped ")[1].split(" mm")[0])
 
     assert 20.0 < drop(stopped) < drop(full)
+
+
+def test_a_trial_is_the_same_whether_its_plan_was_made_before_or_not(wall_box):
+    """The trial order's tests plan each suggestion and the trial reuses that plan (Verifier._plan): the
+    result may not depend on it, nor on how often the suggestion was tried."""
+    scene, task = wall_box
+    suggestions = PLANNED_OR_NOT[:4] + [("spatula", [100, 0, 0], [-1, 0, 0])]
+    with Verifier(scene, task) as fresh:
+        expected = [fresh.trial(*s).to_dict() for s in suggestions]
+    with Verifier(scene, task) as planned:
+        assert [planned.predicted_to_fail(*s) for s in suggestions] == [False, True, True, True, False]  # the push meets the wall
+        got = [planned.trial(*s).to_dict() for s in suggestions]
+        again = [planned.trial(*s).to_dict() for s in reversed(suggestions)][::-1]
+    assert got == expected and again == expected
