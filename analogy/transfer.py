@@ -87,7 +87,8 @@ def closest_surface_point(point, triangles) -> tuple[np.ndarray, float, int]:
 
 
 def closest_points_on_triangles(point, triangles) -> np.ndarray:
-    """(m, 3) closest point of each triangle of ``triangles`` (m, 3, 3) to ``point`` (3,)."""
+    """(m, 3) closest point of each triangle of ``triangles`` (m, 3, 3) to ``point`` (3,); for points
+    (n, 1, 3), (n, m, 3): each point's closest point on each triangle."""
     a, b, c = triangles[:, 0], triangles[:, 1], triangles[:, 2]
     ab, ac, ap = b - a, c - a, point - a
     d1, d2 = _dot(ab, ap), _dot(ac, ap)
@@ -101,23 +102,23 @@ def closest_points_on_triangles(point, triangles) -> np.ndarray:
         denom = va + vb + vc
         v = np.where(denom != 0, vb / denom, 0.0)
         w = np.where(denom != 0, vc / denom, 0.0)
-        result = a + ab * v[:, None] + ac * w[:, None]  # inside the face
+        result = a + ab * v[..., None] + ac * w[..., None]  # inside the face
         t_ab = np.where(d1 - d3 != 0, d1 / (d1 - d3), 0.0)
         t_ac = np.where(d2 - d6 != 0, d2 / (d2 - d6), 0.0)
         t_bc = np.where((d4 - d3) + (d5 - d6) != 0, (d4 - d3) / ((d4 - d3) + (d5 - d6)), 0.0)
     regions = [
-        (vc <= 0) & (d1 >= 0) & (d3 <= 0), a + ab * t_ab[:, None],            # edge ab
-        (vb <= 0) & (d2 >= 0) & (d6 <= 0), a + ac * t_ac[:, None],            # edge ac
-        (va <= 0) & (d4 - d3 >= 0) & (d5 - d6 >= 0), b + (c - b) * t_bc[:, None],  # edge bc
+        (vc <= 0) & (d1 >= 0) & (d3 <= 0), a + ab * t_ab[..., None],            # edge ab
+        (vb <= 0) & (d2 >= 0) & (d6 <= 0), a + ac * t_ac[..., None],            # edge ac
+        (va <= 0) & (d4 - d3 >= 0) & (d5 - d6 >= 0), b + (c - b) * t_bc[..., None],  # edge bc
         (d6 >= 0) & (d5 <= d6), c,                                          # vertex c
         (d3 >= 0) & (d4 <= d3), b,                                          # vertex b
         (d1 <= 0) & (d2 <= 0), a,                                           # vertex a
     ]
     # Apply from lowest to highest priority so vertex regions win over edges, edges over the face.
     for mask, value in zip(regions[0::2], regions[1::2]):
-        result = np.where(mask[:, None], value, result)
+        result = np.where(mask[..., None], value, result)
     return result
 
 
 def _dot(u, v) -> np.ndarray:
-    return np.einsum("ij,ij->i", u, v)
+    return np.einsum("...j,...j->...", u, v)

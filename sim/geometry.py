@@ -12,7 +12,7 @@ import logging
 import numpy as np
 
 from analogy.mesh import face_planes, is_closed_oriented, merged
-from analogy.transfer import closest_surface_point
+from analogy.transfer import closest_points_on_triangles
 
 log = logging.getLogger(__name__)
 
@@ -286,10 +286,22 @@ def winding_numbers(points, triangles) -> np.ndarray:
     return (2.0 * np.arctan2(det, den)).sum(axis=1) / (4.0 * np.pi)
 
 
+#: distance_to_surface takes the points in chunks of at most this many point-triangle pairs (memory).
+DISTANCE_CHUNK_PAIRS = 200_000
+
+
 def distance_to_surface(points, triangles) -> np.ndarray:
-    """(n,) unsigned distance of ``points`` (n, 3) to the triangles (m, 3, 3)."""
+    """(n,) unsigned distance of ``points`` (n, 3) to the triangles (m, 3, 3), all points at once (in
+    chunks of DISTANCE_CHUNK_PAIRS point-triangle pairs)."""
     pts = np.atleast_2d(np.asarray(points, dtype=np.float64))
-    return np.array([closest_surface_point(q, triangles)[1] for q in pts])
+    tri = np.asarray(triangles, dtype=np.float64)
+    out = np.empty(len(pts))
+    step = max(1, DISTANCE_CHUNK_PAIRS // max(1, len(tri)))
+    for i in range(0, len(pts), step):
+        chunk = pts[i:i + step, None, :]
+        gap = closest_points_on_triangles(chunk, tri) - chunk  # (k, m, 3)
+        out[i:i + step] = np.sqrt(np.einsum("kmj,kmj->km", gap, gap).min(axis=1))
+    return out
 
 
 def inside_depth(point, triangles) -> float:

@@ -175,3 +175,22 @@ def test_filled_refuses_a_boundary_it_cannot_close():
     faces = box.faces[1:].copy()
     faces[0] = faces[0, ::-1]  # wound against its neighbours
     assert geometry.boundary_loops(faces) is None and geometry.filled(box.vertices, faces) is None
+
+
+@pytest.mark.parametrize("mesh", [trimesh.creation.box((1.0, 2.0, 3.0)), trimesh.creation.cylinder(0.5, 2.0, sections=48),
+                                  trimesh.creation.icosphere(3)], ids=["box", "cylinder", "sphere"])
+def test_distance_to_surface_of_many_points_is_trimesh_s_and_each_point_s_alone(mesh, monkeypatch):
+    """All points at once, in chunks smaller than the mesh (one point per chunk) or not, agree with the
+    one-point routine the transfer uses, and for the box with its distance in closed form."""
+    from analogy.transfer import closest_surface_point
+
+    points = np.random.default_rng(7).normal(size=(300, 3)) * 2.0
+    got = geometry.distance_to_surface(points, mesh.triangles)
+    if len(mesh.faces) == 12:  # the box: outside, the length of the overshoot; inside, the nearest face
+        over = np.abs(points) - np.array([0.5, 1.0, 1.5])
+        exact = np.where(over.max(axis=1) > 0, np.linalg.norm(np.maximum(over, 0.0), axis=1), -over.max(axis=1))
+        np.testing.assert_allclose(got, exact, rtol=0, atol=1e-12)
+    alone = [closest_surface_point(p, mesh.triangles)[1] for p in points]
+    np.testing.assert_allclose(got, alone, rtol=0, atol=1e-12)
+    monkeypatch.setattr(geometry, "DISTANCE_CHUNK_PAIRS", 1)
+    np.testing.assert_array_equal(geometry.distance_to_surface(points, mesh.triangles), got)
