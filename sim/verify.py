@@ -37,6 +37,7 @@ from analogy.scene import Scene
 from analogy.task import require_goal
 
 from . import actions as _actions
+from . import statics
 from .errors import GoalAlreadyMetError
 from .goal import Measures, fallen, measure
 from .params import M_PER_MM, MM_PER_M, ActionParams, CheckParams, PhysicsParams, require_trial_steps
@@ -301,12 +302,9 @@ class Verifier:
             return None
         params = actions if actions is not None else self.actions
         op, point, vector = _actions.check_suggestion(op, point, vector)
-        self.world.reset()
-        planned = _actions.plan(self.world, op, point, vector, params)
+        planned = self._plan(op, point, vector, params)  # its stroke does not choose the cup
         if isinstance(planned, str):
             return None
-        from . import statics
-
         resist = statics.contact_friction_n(self.world, planned.direction)
         return _actions.cup_start_utilisation(planned, self.world.target.mass, self.world.up, params, resist) > 1.0
 
@@ -316,8 +314,6 @@ class Verifier:
         carries it, so that it tips off when let go and the trial fails on "fell" (a Jenga block pulled
         out past its middle; :func:`sim.statics.carried_off`); False when it stays carried; None when
         ``op`` does not carry the target, the suggestion cannot be planned or the target rests on no area."""
-        from . import statics
-
         params = actions if actions is not None else self.actions
         op, point, vector = _actions.check_suggestion(op, point, vector)
         direction = _unit(vector)
@@ -357,9 +353,7 @@ class Verifier:
         """:func:`sim.statics.footprint` of the settled target (the world must be reset), computed once: the
         statics' bounds and the carried-off prediction read the same samples."""
         if self._footprint is None:
-            from . import statics
-
-            self._footprint = statics.footprint(self.world)
+                self._footprint = statics.footprint(self.world)
         return self._footprint
 
     def predicted_to_fail(self, op: str, point, vector, actions: ActionParams | None = None) -> bool:
@@ -375,8 +369,6 @@ class Verifier:
         """op -> why, for each of ``ops`` that no action can do: the least force moving the target needs
         (:mod:`sim.statics`) is more than its effector gives (for a pull, the largest cup that can lie on a
         free flat patch of the target). Operations not ruled out are left out."""
-        from . import statics
-
         params = actions if actions is not None else self.actions
         self.world.reset()
         if self._statics is None:
