@@ -361,9 +361,12 @@ class Verifier:
         (:meth:`rejected`, with the trial's ``actions``), its target would not reach its goal before
         meeting another object (:meth:`goal_before_contact` False), a pull's cup could not carry it
         (:meth:`cup_overloaded` True), or the stroke would carry it off what carries it
-        (:meth:`carried_off` True)."""
-        return (self.rejected(op, point, vector, actions) is not None or self.goal_before_contact(op, vector) is False
-                or self.cup_overloaded(op, point, vector) is True or self.carried_off(op, point, vector) is True)
+        (:meth:`carried_off` True). Every test reads the trial's own ``actions`` (a learned or adapted
+        stroke is the one the trial will drive)."""
+        return (self.rejected(op, point, vector, actions) is not None
+                or self.goal_before_contact(op, vector, actions) is False
+                or self.cup_overloaded(op, point, vector, actions) is True
+                or self.carried_off(op, point, vector, actions) is True)
 
     def impossible(self, ops, actions: ActionParams | None = None) -> dict:
         """op -> why, for each of ``ops`` that no action can do: the least force moving the target needs
