@@ -1004,7 +1004,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help=f"most trials per operation (default {DEFAULTS.budget})")
     p.add_argument("--explore", action="store_true",
                    help="where the analogy and its adaptations fail on an operation, try the search sweep "
-                        "(up to 540 trials) and learn its first success: for training scenes, slow")
+                        f"(up to {SEARCH_TRIALS} trials) and learn its first success: for training scenes, slow")
     p.add_argument("--workers", type=int, default=1, metavar="N", help="worker processes (default 1)")
     _matching_options(p)
     _contact_options(p)

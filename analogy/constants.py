@@ -217,7 +217,7 @@ class Limits:
                    the knowledge (some 150 MB), and a scene is the smallest job, so more workers
                    than this only fill memory.
     budget         trials per operation a command may be given (--budget): the search baseline's
-                   dense sweep is 540; beyond it the random baseline alone asks hours of physics
+                   dense sweep is 972; beyond it the random baseline alone asks hours of physics
                    per scene.
     fit_samples    weight vectors fit-weights tries: each is scored on every training scene (about
                    half a millisecond a scene with the shipped knowledge), so 10,000 add some 5 s

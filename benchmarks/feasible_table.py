@@ -1,7 +1,7 @@
 """Rates over all scenes and over the oracle-feasible ones, from `analogy eval --json-file` results.
 
 Feasible is decided by the oracle alone: a run of ``analogy eval SUITE --oracle``
-(the dense search on every scene, up to 540 trials per operation, never seeing
+(the dense search on every scene, up to 972 trials per operation, never seeing
 the analogy). A scene is feasible when the oracle reached its goal with some
 operation; an operation is possible in a scene when the oracle reached the goal
 with it. Every run given must cover the oracle's scenes (the rates are over

@@ -22,10 +22,16 @@ fallback = any of them).
             file's content and the operation, so reruns are identical.
 ``search``  a dense, deterministic sweep that tells whether an operation can
             reach the goal at all in a scene: 6 faces x 9 face points (u, v in
-            0.2, 0.5, 0.8) x 5 directions (the face normal, outward for pull and
-            inward otherwise, and 45-degree tilts toward the face's four edges) x
-            2 strokes (automatic, and the longest allowed) = 540 trials per
-            operation at most; it stops at the first success.
+            0.2, 0.5, 0.8) x 9 directions (the face normal, outward for pull and
+            inward otherwise, and tilts of 45 and of 15 degrees toward the face's
+            four edges) x 2 strokes (automatic, and the longest allowed) = 972
+            trials per operation at most; it stops at the first success. It sweeps
+            the normal and the 45-degree tilts first (540 actions, the sweep as it
+            was up to December 2026), then the 15-degree tilts (432): a scene the
+            first sweep solves is solved by the same action as before. Why 15
+            degrees: on development seed 9001 the first sweep found no action on 14
+            of 108 scenes, and in 7 of them a pull tilted 15 degrees from a face's
+            normal reaches the goal (the analogy's adaptations found 5 of those).
 
 Points from box faces are moved onto the target's mesh like the analogy's.
 All points and vectors are in scene units and the scene frame.
@@ -50,15 +56,16 @@ BASELINES: tuple[str, ...] = ("fixed", "random", "search")
 #: Face coordinates of the search's points on each face.
 SEARCH_UV: tuple[float, ...] = (0.2, 0.5, 0.8)
 
-#: Tilt of the search's four slanted directions away from the face normal, degrees.
-SEARCH_TILT_DEG = 45.0
+#: Tilts of the search's slanted directions away from the face normal, degrees, in sweep order: the
+#: whole sweep with the normal and the first tilt, then the whole sweep again with each further tilt.
+SEARCH_TILTS_DEG: tuple[float, ...] = (45.0, 15.0)
 
 #: The search's strokes: the automatic one (None) and the longest the actions allow.
 SEARCH_STROKES = ("automatic", "longest")
 
 #: Most trials of the search per operation: faces x face points x directions (the normal and four
-#: tilts) x strokes = 6 x 9 x 5 x 2 = 540. The oracle's budget.
-SEARCH_TRIALS = len(FACES) * len(SEARCH_UV) ** 2 * 5 * len(SEARCH_STROKES)
+#: per tilt) x strokes = 6 x 9 x 9 x 2 = 972. The oracle's budget.
+SEARCH_TRIALS = len(FACES) * len(SEARCH_UV) ** 2 * (1 + 4 * len(SEARCH_TILTS_DEG)) * len(SEARCH_STROKES)
 
 
 @dataclass(frozen=True)
@@ -138,22 +145,22 @@ def search_actions(scene, target: str, op: str, longest_mm: float) -> list[Actio
     """The dense sweep for ``op`` (see the module docstring); ``longest_mm`` is the second stroke."""
     obj = scene.object(target)
     box = obj.box.to_canonical(scene.up)
-    tilt = np.radians(SEARCH_TILT_DEG)
     sign = 1.0 if op == "pull" else -1.0
     points, vectors = [], []
-    for face in FACES:
-        normal = CANONICAL_NORMALS[FACE_INDEX[face]].astype(np.float64)
-        axis = int(np.flatnonzero(normal)[0])
-        in_plane = [np.eye(3)[i] for i in range(3) if i != axis]
-        directions = [sign * normal] + [
-            np.cos(tilt) * sign * normal + np.sin(tilt) * s * e for e in in_plane for s in (1.0, -1.0)
-        ]
-        for u in SEARCH_UV:
-            for v in SEARCH_UV:
-                point = face_point(box, face, u, v)
-                for d in directions:
-                    points.append(point)
-                    vectors.append(d)
+    for sweep, tilt_deg in enumerate(SEARCH_TILTS_DEG):
+        tilt = np.radians(tilt_deg)
+        for face in FACES:
+            normal = CANONICAL_NORMALS[FACE_INDEX[face]].astype(np.float64)
+            axis = int(np.flatnonzero(normal)[0])
+            in_plane = [np.eye(3)[i] for i in range(3) if i != axis]
+            directions = [sign * normal] if sweep == 0 else []  # the normal once, in the first sweep
+            directions += [np.cos(tilt) * sign * normal + np.sin(tilt) * s * e for e in in_plane for s in (1.0, -1.0)]
+            for u in SEARCH_UV:
+                for v in SEARCH_UV:
+                    point = face_point(box, face, u, v)
+                    for d in directions:
+                        points.append(point)
+                        vectors.append(d)
     on_mesh = closest_surface_points(from_canonical(np.array(points), scene.up), obj.vertices, obj.faces)
     scene_vectors = from_canonical(np.array(vectors), scene.up)
     actions = []

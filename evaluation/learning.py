@@ -104,7 +104,7 @@ def explored(problem, ops) -> dict:
     """op -> (Operation, how it was found): the first success of the search sweep
     (:func:`evaluation.baselines.search_actions`) for each of ``ops``, where it finds one.
 
-    Exploration for training scenes only: it costs up to 540 trials per operation, so a user's
+    Exploration for training scenes only: it costs up to SEARCH_TRIALS (972) trials per operation, so a user's
     ``solve --verify`` never runs it; what it finds is stored and transferred by analogy like any
     other example.
     """

@@ -60,7 +60,7 @@ def test_eval_oracle_runs_the_dense_search_alone(capsys):
     code, out, err = cli(capsys, "eval", SCENES / "bread.toml", "--oracle", "--ops", "pull", "--json", "--quiet")
     assert code == 0, err
     data = json.loads(out)
-    assert data["mode"] == "oracle" and data["settings"] == {"oracle": "search", "oracle_budget": 540, "until_feasible": False}
+    assert data["mode"] == "oracle" and data["settings"] == {"oracle": "search", "oracle_budget": 972, "until_feasible": False}
     assert data["scenes"][0]["pull"]["success_with_fallback"] is True and data["scenes"][0]["first_action"] is None
     code, _, err = cli(capsys, "eval", SCENES / "bread.toml", "--oracle", "--baseline", "fixed")
     assert code == 2 and err.startswith("error: the oracle is the dense search alone")

@@ -87,10 +87,27 @@ def test_random_actions_are_seeded_on_the_surface_and_in_the_right_hemisphere(br
 def test_search_sweeps_faces_points_directions_and_strokes(bread):
     problem, _ = bread
     actions = search_actions(problem.scene, problem.target, "pull", 150.0)
-    assert len(actions) == 6 * 9 * 5 * 2
+    assert len(actions) == SEARCH_TRIALS == 6 * 9 * (1 + 4 + 4) * 2
     assert {a.stroke_mm for a in actions} == {None, 150.0}
     assert np.allclose([np.linalg.norm(a.vector) for a in actions], 1.0)
     assert baseline_actions("search", problem.scene, problem.target, None, "pull", 9, 150.0)[0].op == "pull"
+    # every (point, direction, stroke) once
+    keys = {(tuple(np.round(a.point, 9)), tuple(np.round(a.vector, 9)), a.stroke_mm) for a in actions}
+    assert len(keys) == len(actions)
+
+
+def test_the_search_sweeps_the_steep_tilts_before_the_shallow_ones(bread):
+    """The first 540 actions are the sweep as it was (the normal and 45-degree tilts), so a scene it solved
+    is solved by the same action; the 432 after them are tilted 15 degrees. The angle of an action is
+    measured to the normal of the box face its point came from, the axis its vector leans along most."""
+    problem, _ = bread
+    for op in ("pull", "push"):
+        vectors = np.array([a.vector for a in search_actions(problem.scene, problem.target, op, 150.0)])
+        nearest = np.abs(vectors).max(axis=1)  # cos of the angle to the nearest axis: the face's normal
+        angles = np.degrees(np.arccos(np.clip(nearest, -1.0, 1.0)))
+        first, then = angles[:540], angles[540:]
+        assert set(np.round(first, 6)) == {0.0, 45.0} and np.sum(np.isclose(first, 0.0)) == 6 * 9 * 2
+        assert len(then) == 432 and np.allclose(then, 15.0)
 
 
 def test_unknown_baseline_and_baselines_without_physics_are_refused():
@@ -175,7 +192,7 @@ def test_the_oracle_is_the_dense_search_alone(with_baselines):
     oracle = evaluate([SCENES / "bread.toml", SCENES / "cans-shelf.toml"], mode="oracle", ops="pull")
     assert oracle.verify and oracle.kb == "" and oracle.baselines == ()
     assert oracle.settings == {"oracle": "search", "oracle_budget": SEARCH_TRIALS, "until_feasible": False}
-    assert SEARCH_TRIALS == 540
+    assert SEARCH_TRIALS == 972
     for scene, beside in zip(oracle.scenes, with_baselines.scenes):
         assert scene.knowledge == 0 and scene.first_action is None
         assert scene.ops == beside.results("search")  # every field, seconds aside

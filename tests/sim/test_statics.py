@@ -4,7 +4,7 @@ A 300 mm cube of mass m on a floor, its back against a wall, friction 0.5: lifti
 m g; tipping it over a bottom edge m g x 150 mm / 520 mm (its diagonal as the longest lever);
 sliding it mu m g, turning it about a corner of its footprint less. An operation is ruled out
 when that least force is more than its effector gives (50 N, the largest cup 37.7 N), and then
-no action of it may work: the dense search of the search baseline (540 actions) confirms it at
+no action of it may work: the dense search of the search baseline (972 actions) confirms it at
 the margin.
 """
 
@@ -104,7 +104,7 @@ def test_solve_verify_says_impossible_and_simulates_nothing_for_a_ruled_out_oper
 @pytest.mark.parametrize(("kg", "op"), [(20.0, "pull"), (26.0, "push")])
 def test_no_action_of_the_dense_search_works_just_beyond_the_bound(kg, op):
     """Soundness at the margin: the pull is ruled out at 40 N against 37.7 N, the push at 52 N against 50 N;
-    every one of the search baseline's 540 actions fails in physics."""
+    every one of the search baseline's 972 actions fails in physics."""
     scene, task = cube(kg)
     with Verifier(scene, task) as verifier:
         assert op in verifier.impossible((op,))
@@ -186,7 +186,7 @@ def test_a_pull_just_inside_the_cup_bound_is_not_ruled_out(kg, height):
         assert verifier.impossible(("pull",)) == {}
 
 
-#: Development scenes (seed 7001) where all 540 actions of the dense search fail for every operation, and a
+#: Development scenes (seed 7001) where all 540 actions of the dense search (before its 15-degree tilts) fail for every operation, and a
 #: pull found by hand reaches the goal: kiva-books 42, a 40 mm cup on the free front strip of the book's left
 #: face pulled straight forward 30 mm (a pure shear pull, which the search does not try); freezer-stack 30, a
 #: 30 mm cup on the pizza box's open side pulled 95 mm sideways, half its bottom off the box under it and its
