@@ -323,15 +323,17 @@ def motion(world: World, op: str, direction: np.ndarray) -> tuple[np.ndarray, fl
 def goal_travel_mm(world: World, check: CheckParams, op: str, direction: np.ndarray, params: ActionParams) -> float | None:
     """The stroke (mm, along the unit ``direction``, world) after which the target, moved rigidly as
     :func:`motion` says, would have its goal faces exposed before it meets another object
-    (sim.goal.goal_travel_m within sim.goal.clear_travel_m, up to stroke_max_mm). None when the
-    operation does not carry the target (a spatula, a pressing push) or no such travel does it.
-    Geometry only, no simulation."""
+    (sim.goal.goal_travel_m within sim.goal.clear_travel_m, up to stroke_max_mm), the objects it
+    carries (:meth:`World.riders`: a box stacked on it) moved along. None when the operation does not
+    carry the target (a spatula, a pressing push) or no such travel does it. Geometry only, no
+    simulation."""
     moving = motion(world, op, direction)
     if moving is None:
         return None
     along, scale = moving
-    clear = clear_travel_m(world, along, params.stroke_max_mm * M_PER_MM * scale, CLEAR_INSET_MM * M_PER_MM)
-    travel = goal_travel_m(world, check, along, clear, GOAL_TRAVEL_STEP_MM * M_PER_MM)
+    riders = world.riders(world.target)
+    clear = clear_travel_m(world, along, params.stroke_max_mm * M_PER_MM * scale, CLEAR_INSET_MM * M_PER_MM, riders)
+    travel = goal_travel_m(world, check, along, clear, GOAL_TRAVEL_STEP_MM * M_PER_MM, riders)
     return None if travel is None else travel * MM_PER_M / scale
 
 

@@ -146,24 +146,33 @@ def exposed_fraction(world: World, face: str, check: CheckParams, effectors: boo
     return float(1.0 - (~free).mean())
 
 
-def goal_travel_m(world: World, check: CheckParams, direction, longest_m: float, step_m: float) -> float | None:
+def goal_travel_m(world: World, check: CheckParams, direction, longest_m: float, step_m: float,
+                  riders: tuple = ()) -> float | None:
     """The shortest travel (m, a multiple of ``step_m`` up to ``longest_m``) along ``direction``
     (unit, world) after which the target's goal faces would be exposed if the target moved rigidly
-    that far from where it is now and nothing else moved; None when no such travel does it.
+    that far from where it is now and nothing else moved but ``riders`` (Bodies moved along with it,
+    :meth:`World.riders`: the box on top of a lifted one keeps covering its top); None when no such
+    travel does it.
 
     A geometric estimate (the automatic stroke, sim.actions.goal_travel_mm; the order candidates
-    are tried in): the goal check's rays, shifted, against the other objects (effectors absent).
+    are tried in): the goal check's rays, shifted, against the other objects (effectors absent), and
+    unshifted against the riders, which keep their place on the target.
     """
+    masks = carried_masks(world, riders)
+    others, carried = masks if masks is not None else (SCENE_MASK, 0)
     shifts = np.arange(1, int(np.floor(longest_m / step_m + 1e-9)) + 1) * step_m
     direction = np.asarray(direction, dtype=np.float64)
     rays = [face_rays(world, face, check.grid, check.clearance_mm * M_PER_MM) for face in world.task.expose]
+    on_riders = [any_hit(world, start, end, carried) if carried else np.zeros(len(start), dtype=bool)
+                 for start, end in rays]
     for lo in range(0, len(shifts), TRAVEL_CHUNK):
         chunk = shifts[lo:lo + TRAVEL_CHUNK]
         offsets = chunk[:, None, None] * direction[None, None, :]
         ok = None
-        for start, end in rays:
-            blocked = any_hit(world, (start[None] + offsets).reshape(-1, 3), (end[None] + offsets).reshape(-1, 3))
-            face_ok = 1.0 - blocked.reshape(len(chunk), -1).mean(axis=1) >= check.fraction
+        for (start, end), covered in zip(rays, on_riders):
+            blocked = any_hit(world, (start[None] + offsets).reshape(-1, 3), (end[None] + offsets).reshape(-1, 3), others)
+            blocked = blocked.reshape(len(chunk), -1) | covered[None, :]
+            face_ok = 1.0 - blocked.mean(axis=1) >= check.fraction
             ok = face_ok if ok is None else (ok & face_ok) if world.task.expose_mode == "all" else (ok | face_ok)
         found = np.flatnonzero(ok)
         if len(found):
@@ -171,13 +180,36 @@ def goal_travel_m(world: World, check: CheckParams, direction, longest_m: float,
     return None
 
 
-def clear_travel_m(world: World, direction, longest_m: float, inset_m: float) -> float:
+def carried_masks(world: World, riders) -> tuple[int, int] | None:
+    """(collision mask of what the goal check's rays see but ``riders``, mask of the riders alone), or None
+    when ``riders`` is empty or a rider shares its collision group with another object (beyond 29 objects
+    the groups repeat, :func:`sim.world.object_group`), so no mask tells them apart."""
+    bits = 0
+    for body in riders:
+        bits |= body.group
+    if not bits or any(b.group & bits for b in world.bodies if b is not world.target and b not in riders):
+        return None
+    return SCENE_MASK & ~bits, bits
+
+
+def clear_travel_m(world: World, direction, longest_m: float, inset_m: float, riders: tuple = ()) -> float:
     """How far (m, up to ``longest_m``) the target can move rigidly along ``direction`` (unit, world)
     before it meets another object: rays from its mesh vertices and a 4 x 4 grid on each face of
     its box, all moved ``inset_m`` inside each face plane of the box (to its middle where it is
     thinner), so a neighbour it only touches beside the path does not count. A ray that starts
-    behind its surface along ``direction`` is measured from where the surface is."""
-    body = world.target
+    behind its surface along ``direction`` is measured from where the surface is. ``riders``
+    (:meth:`World.riders`) move along with it: they block nothing, and the rays of each of them
+    count as the target's (a box stacked on a lifted one meets the shelf above first)."""
+    masks = carried_masks(world, riders)
+    if masks is None:
+        riders, mask = (), SCENE_MASK
+    else:
+        mask = masks[0]
+    return min(_clear_travel_of(world, body, direction, longest_m, inset_m, mask) for body in (world.target, *riders))
+
+
+def _clear_travel_of(world: World, body, direction, longest_m: float, inset_m: float, mask: int) -> float:
+    """:func:`clear_travel_m` of one moving body against the objects in ``mask``."""
     rotation, t = world.pose(body)
     box = world.box(body)
     lower, upper = box.local.lower, box.local.upper
@@ -192,7 +224,7 @@ def clear_travel_m(world: World, direction, longest_m: float, inset_m: float) ->
     starts = inside_m - RAY_START_INSIDE_M * direction[None]
     length_m = longest_m + lead_m
     ends = starts + length_m[:, None] * direction[None]
-    hits = _ray_hits(world, starts, ends)
+    hits = _ray_hits(world, starts, ends, mask)
     clear = [h[2] * length - lead for h, length, lead in zip(hits, length_m, lead_m) if h[0] >= 0]
     return float(min(max(0.0, min(clear, default=longest_m)), longest_m))
 

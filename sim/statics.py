@@ -342,22 +342,28 @@ def bounds(world: World, actions: ActionParams, ops) -> dict:
 OPENING_COS = SUPPORT_COS
 
 
-def contact_friction_n(world: World, direction) -> float:
+def contact_friction_n(world: World, direction, riders: tuple = ()) -> float:
     """The friction (N) the target's contacts in the settled scene (the world reset) put against its starting
     to move along ``direction`` (unit, world): mu N times the sliding part of the motion at each contact the
     motion does not leave (see OPENING_COS), mu the two bodies' coefficients multiplied as pybullet does.
     Its supports under its weight, and the squeeze of neighbours pressed against it (a book in a packed row,
-    a block under a tower). An estimate for ordering trials, not a bound: a squeeze may ease once it moves."""
+    a block under a tower). ``riders`` (:meth:`World.riders`) move along with it: their contacts with it
+    resist nothing, their contacts with anything else resist as the target's do. An estimate for ordering
+    trials, not a bound: a squeeze may ease once it moves."""
     direction = np.asarray(direction, dtype=np.float64)
-    target = world.target
+    moving = (world.target, *riders)
+    carried = {b.uid for b in moving}
     total = 0.0
-    for contact in world.rest_contacts.get(target.uid, ()):
-        normal = np.asarray(contact.normal, dtype=np.float64)
-        along = float(direction @ normal)
-        if along > OPENING_COS:
-            continue
-        mu = _friction(world, target.uid) * _friction(world, contact.other)
-        total += mu * contact.normal_n * float(np.linalg.norm(direction - along * normal))
+    for body in moving:
+        for contact in world.rest_contacts.get(body.uid, ()):
+            if contact.other in carried:
+                continue
+            normal = np.asarray(contact.normal, dtype=np.float64)
+            along = float(direction @ normal)
+            if along > OPENING_COS:
+                continue
+            mu = _friction(world, body.uid) * _friction(world, contact.other)
+            total += mu * contact.normal_n * float(np.linalg.norm(direction - along * normal))
     return total
 
 

@@ -295,9 +295,10 @@ class Verifier:
         return self._goal_travel(op, direction, params) is not None
 
     def cup_overloaded(self, op: str, point, vector, actions: ActionParams | None = None) -> bool | None:
-        """For a pull: True when the cup its plan picks could not carry even the target's weight and the
-        stroke's acceleration (:func:`sim.actions.cup_start_utilisation` over 1; a bread slice lifted by
-        a 10 mm cup), False when it could; None for a push or spatula or a pull that cannot be planned."""
+        """For a pull: True when the cup its plan picks could not carry even the weight of the target and
+        what it carries (:meth:`World.riders`, lifted and accelerated along) and the stroke's acceleration
+        (:func:`sim.actions.cup_start_utilisation` over 1; a bread slice lifted by a 10 mm cup), False when
+        it could; None for a push or spatula or a pull that cannot be planned."""
         if op != "pull":
             return None
         params = actions if actions is not None else self.actions
@@ -305,8 +306,11 @@ class Verifier:
         planned = self._plan(op, point, vector, params)  # its stroke does not choose the cup
         if isinstance(planned, str):
             return None
-        resist = statics.contact_friction_n(self.world, planned.direction)
-        return _actions.cup_start_utilisation(planned, self.world.target.mass, self.world.up, params, resist) > 1.0
+        world = self.world
+        riders = world.riders(world.target)
+        resist = statics.contact_friction_n(world, planned.direction, riders)
+        mass = world.target.mass + sum(b.mass for b in riders)
+        return _actions.cup_start_utilisation(planned, mass, world.up, params, resist) > 1.0
 
     def carried_off(self, op: str, point, vector, actions: ActionParams | None = None) -> bool | None:
         """For a push or pull that carries the target: True when the target, moved rigidly by the trial's

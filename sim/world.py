@@ -735,6 +735,28 @@ class World:
                 break
         return depth
 
+    def riders(self, body: Body) -> tuple[Body, ...]:
+        """The dynamic objects ``body`` carries in the settled scene, file order: each rests on ``body`` or
+        on another of them and on nothing else (every contact that holds it up, its normal within 60
+        degrees of up with a normal force, is with one of them), so a rigid move of ``body`` that tips
+        nothing takes them along: the boxes stacked on the target of a pile. An estimate for the trial
+        order and the automatic stroke (sim.goal.goal_travel_m), never for a bound."""
+        below = {}
+        for b in self.bodies:
+            if b.static or b is body:
+                continue
+            below[b.uid] = {c.other for c in self.rest_contacts.get(b.uid, ())
+                            if c.normal_n > 0.0 and float(np.dot(c.normal, self.up)) > SUPPORT_COS}
+        carried = {body.uid}
+        grown = True
+        while grown:
+            grown = False
+            for uid, supports in below.items():
+                if uid not in carried and supports and supports <= carried:
+                    carried.add(uid)
+                    grown = True
+        return tuple(b for b in self.bodies if b.uid in carried and b is not body)
+
     # ------------------------------------------------------------------ queries
     def body(self, name: str) -> Body:
         """The Body of object ``name`` (KeyError-free: UnknownObjectError from the scene)."""

@@ -267,3 +267,47 @@ def test_effectors_in_an_open_tray_are_judged_on_its_surfaces_not_its_hull():
     assert slide.stage == "simulated" and slide.moved["Box"][1] > 5.0, slide.reason  # under it and lifting
     assert pull.stage == "simulated" and pull.success, pull.reason
     assert through.stage != "simulated" and "static Tray" in through.reason, through.reason
+
+
+def test_the_goal_travel_of_a_lift_takes_what_the_target_carries_along():
+    """The bottom box of a stack under a board 30 mm above the top box (tests/sim/test_world.py, without the
+    plank, which rests on the bottom box and would block a lift): lifting
+    it, its riders (the middle and top boxes) come along and the top box meets the board after 30 mm; the
+    bottom face is free 10 mm up (the goal check's clearance) once more than half its area is 10 mm clear,
+    so the goal travel is 15 mm (5 mm steps), found within the clear travel. Without the riders the middle
+    box, resting on it, blocks the lift at once and no travel reaches the goal."""
+    from sim.actions import goal_travel_mm
+    from sim.goal import clear_travel_m, goal_travel_m
+
+    from .test_world import _stack_on_a_shelf
+
+    scene, task = _stack_on_a_shelf(plank=False)
+    with Verifier(scene, task) as verifier:
+        world, check, params = verifier.world, verifier.check, verifier.actions
+        world.reset()
+        riders = world.riders(world.target)
+        up = [0.0, 1.0, 0.0]
+        assert clear_travel_m(world, up, 0.15, 0.002) == pytest.approx(0.0, abs=1e-3)
+        assert clear_travel_m(world, up, 0.15, 0.002, riders) == pytest.approx(0.030, abs=1.5e-3)
+        assert goal_travel_m(world, check, up, clear_travel_m(world, up, 0.15, 0.002), 0.005) is None
+        assert goal_travel_m(world, check, up, 0.030, 0.005, riders) == pytest.approx(0.015)
+        assert goal_travel_mm(world, check, "pull", np.array(up), params) == pytest.approx(15.0)
+        assert verifier.goal_before_contact("pull", up) is True
+
+
+def test_riders_keep_covering_the_face_they_rest_on():
+    """A box carrying another on its top, the goal its top: moved together, the rider goes on covering
+    it, so no travel of a lift exposes the top (the rays meet the rider where it sits on the target)."""
+    from sim.goal import goal_travel_m
+
+    objects = [floor(half=500), box("Box", [-100, 0, -100], [100, 100, 100]), box("Rider", [-90, 100, -90], [90, 150, 90])]
+    scene, task = make(objects, static=("Floor",), target="Box", expose=("top",))
+    with Verifier(scene, task) as verifier:
+        world = verifier.world
+        world.reset()
+        riders = world.riders(world.target)
+        assert [b.name for b in riders] == ["Rider"]
+        assert goal_travel_m(world, verifier.check, [0.0, 1.0, 0.0], 0.15, 0.005, riders) is None
+        # sliding it out from under the rider would free the top, but the rider comes along
+        assert goal_travel_m(world, verifier.check, [1.0, 0.0, 0.0], 0.15, 0.005, riders) is None
+        assert goal_travel_m(world, verifier.check, [1.0, 0.0, 0.0], 0.15, 0.005) is not None

@@ -290,3 +290,19 @@ def test_contact_friction_is_mu_times_every_load_the_motion_slides_over():
         verifier.world.reset()
         assert contact_friction_n(verifier.world, np.array([1.0, 0.0, 0.0])) == pytest.approx(MU * 20.0 * G, rel=0.02)
         assert contact_friction_n(verifier.world, np.array([0.0, 1.0, 0.0])) == pytest.approx(0.0, abs=1e-6)
+
+
+def test_contact_friction_leaves_out_what_the_target_carries():
+    """The same two boxes: sliding the bottom one sideways with the top one carried along (World.riders)
+    rubs on the floor only, under both: mu 15 g = 74 N, not the 98 N of the top box held still."""
+    from sim.statics import contact_friction_n
+
+    objects = [floor(half=500), box("Box", [-100, 0, -100], [100, 100, 100]), box("Top", [-80, 100, -80], [80, 150, 80])]
+    scene, task = make(objects, static=("Floor",), target="Box", expose=("top",),
+                       extra={"physics": {"objects": {"Box": {"mass": 10.0}, "Top": {"mass": 5.0}}}})  # fmt: skip
+    with Verifier(scene, task) as verifier:
+        world = verifier.world
+        world.reset()
+        riders = world.riders(world.target)
+        assert [b.name for b in riders] == ["Top"]
+        assert contact_friction_n(world, np.array([1.0, 0.0, 0.0]), riders) == pytest.approx(MU * 15.0 * G, rel=0.02)

@@ -501,3 +501,28 @@ def test_a_world_reads_its_model_files_as_they_are_when_it_is_built(tmp_path):
             low, high = p.getAABB(world.body("Cube").uid, physicsClientId=world.client)
             sizes.append(float(high[0] - low[0]) * 1000.0)
     assert sizes[1] - sizes[0] == pytest.approx(40.0, abs=0.01)  # pybullet's AABB adds the shape's margin to both
+
+
+def _stack_on_a_shelf(gap_mm: float = 30.0, plank: bool = True):
+    """Under a static board: a 200 mm box on the floor carrying a 100 mm box, which carries a 50 mm box,
+    the board ``gap_mm`` above the top box; with ``plank``, beside them a bridge (a plank lying on the
+    bottom box and on a post). Every box is 100 mm deep; the goal is the bottom box's bottom face."""
+    objects = [floor(half=600),
+               box("Bottom", [-100, 0, -50], [100, 100, 50]),
+               box("Middle", [-50, 100, -50], [50, 150, 50]),
+               box("Top", [-25, 150, -50], [25, 200, 50]),
+               box("Board", [-300, 200 + gap_mm, -60], [300, 220 + gap_mm, 60])]  # fmt: skip
+    if plank:
+        objects += [box("Post", [200, 0, -50], [260, 100, 50]), box("Plank", [60, 100, -50], [240, 120, 50])]
+    return make(objects, static=("Floor", "Board"), target="Bottom", expose=("bottom",))
+
+
+def test_riders_are_what_rests_on_an_object_and_on_nothing_else():
+    """The middle and top boxes rest on the bottom one alone (the top one through the middle one); the
+    plank rests on it and on the post, so it is not carried; nothing rests on the top box."""
+    scene, task = _stack_on_a_shelf()
+    with World(scene, task) as world:
+        names = lambda name: [b.name for b in world.riders(world.body(name))]  # noqa: E731
+        assert names("Bottom") == ["Middle", "Top"]
+        assert names("Middle") == ["Top"]
+        assert names("Top") == [] and names("Post") == []
