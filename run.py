@@ -509,8 +509,11 @@ def cmd_kb_path(args) -> int:
 def cmd_generate(args) -> int:
     from analogy.generate import generate
 
+    if args.settle:
+        from pipeline.generating import not_at_rest
     paths = generate(args.family, args.count, args.seed, args.out_dir, progress=Progress("generate", args.quiet),
-                     turn=args.turn, tilt=args.tilt, cloud=args.as_cloud, masses=args.masses)
+                     turn=args.turn, tilt=args.tilt, cloud=args.as_cloud, masses=args.masses,
+                     settle=not_at_rest if args.settle else None)
     print(f"wrote {len(paths)} scene(s) to {args.out_dir}")
     return EXIT_OK
 
@@ -984,6 +987,10 @@ def build_parser() -> argparse.ArgumentParser:
                         "cardboard boxes, frozen pizzas, cans, bread; analogy.generate.masses), into "
                         "[physics.objects]; solid600: no masses, every object solid 600 kg/m^3 (the scenes a seed "
                         "gave before, byte for byte; jenga's blocks weigh what jenga.urdf says either way)")
+    p.add_argument("--settle", action="store_true",
+                   help="build and settle each scene in pybullet, as a trial would, and draw it again while it "
+                        "does not come to rest (about 1 generated scene in 100; [meta] settle_redraws says how "
+                        "often); slower: a world per scene, 0.2-2 s each")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_generate, writes={"out_dir": "folder"})
 

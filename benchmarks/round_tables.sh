@@ -12,9 +12,10 @@ A=".venv/bin/python run.py"
 T="/usr/bin/time -f %e_s_wall_%U_s_user -a -o $OUT/times.txt"
 mkdir -p "$OUT"
 git rev-parse HEAD > "$OUT/commit.txt"
-$A generate all --count 108 --seed "$S1" "$OUT/t$S1" --quiet
+# --settle (from the round of 9201 on): a scene pybullet cannot bring to rest is drawn again, not an error row
+$A generate all --count 108 --seed "$S1" "$OUT/t$S1" --settle --quiet
 for f in books-shelf boxes-stack box-corner freezer-stack cans-shelf bread-bin; do
-  $A generate $f --count 10 --seed "$S2" "$OUT/axis" --quiet
+  $A generate $f --count 10 --seed "$S2" "$OUT/axis" --settle --quiet
 done
 .venv/bin/python benchmarks/make_turned_and_clouds.py "$OUT/axis" "$OUT/turned" "$OUT/cloud" --seed "$S3" > "$OUT/make.txt" 2>&1
 run() {  # run NAME ARGS...: one eval, its JSON, text and time

@@ -1,4 +1,4 @@
-"""analogy generate: the --turn, --tilt, --as-cloud and --masses options."""
+"""analogy generate: the --turn, --tilt, --as-cloud, --masses and --settle options."""
 
 from __future__ import annotations
 
@@ -53,3 +53,17 @@ def test_an_unknown_masses_option_is_a_usage_error(capsys, tmp_path):
     assert run.main(["generate", "all", str(tmp_path), "--masses", "heavy"]) == 2
     err = capsys.readouterr().err
     assert err.startswith("error: ") and "heavy" in err and err.count("\n") == 1
+
+
+def test_settle_checks_each_scene_in_physics_and_keeps_those_at_rest(capsys, tmp_path):
+    """All nine families, one scene each (jenga and the Kiva families included): each comes to rest, so
+    --settle writes the same bytes as without it (tests/pipeline/test_generating.py redraws one that does
+    not)."""
+    plain, settled = tmp_path / "plain", tmp_path / "settled"
+    assert cli(capsys, "generate", "all", plain, "--count", "9", "--seed", "4", "--quiet")[0] == 0
+    code, out, _ = cli(capsys, "generate", "all", settled, "--count", "9", "--seed", "4", "--settle", "--quiet")
+    assert code == 0 and out == f"wrote 9 scene(s) to {settled}\n"
+    written = sorted(p.name for p in plain.iterdir())
+    assert written == sorted(p.name for p in settled.iterdir()) and len(written) >= 9 * 2
+    for name in written:
+        assert (plain / name).read_bytes() == (settled / name).read_bytes(), name

@@ -207,7 +207,7 @@ def _objects(layout, names, static, rotation, quarter, offset, up: str, unit: st
 
 
 def generate_scene(family: str, seed: int, index: int, turn: str = "quarter", tilt: bool = False,
-                   masses: str = "real") -> GeneratedScene:
+                   masses: str = "real", redraws: int = 0) -> GeneratedScene:
     """Scene ``index`` of ``family`` (one of FAMILIES) for ``seed``, checked, not written.
 
     turn   : ``quarter`` (a random multiple of 90 degrees about up) or ``any`` (any angle)
@@ -216,18 +216,26 @@ def generate_scene(family: str, seed: int, index: int, turn: str = "quarter", ti
     masses : ``real`` (each loose object's mass, what such a thing weighs, drawn from the
              scene's mass stream: :mod:`analogy.generate.masses`) or ``solid600`` (no masses
              written: the scenes a seed gave before, byte for byte)
+    redraws: layouts to draw and pass over first (those a physics check refused: :func:`generate`
+             ``settle``); the scene then records ``settle_redraws`` in [meta]. 0: the scene as ever
     Raises BadValueError for an unknown family, turn or masses or a negative / non-integer
     seed or index; AnalogyError ("generator bug") if a layout failed its own checks.
     """
     family = check_family(family, FAMILIES)
     seed, index = check_count("seed", seed), check_count("index", index)
     turn, masses = _check_turn(turn), check_masses(masses)
+    redraws = check_count("redraws", redraws)
     rng = scene_rng(seed, family, index)
     name = f"{family}-{seed}-{index:04d}"
     where = f"{name} (family {family}, seed {seed}, index {index})"
+    for _ in range(redraws):  # refused layouts: drawn as they were, so the stream goes on where it went on
+        _blocked_layout(family, rng, where)
+        if family not in ASSET_FAMILIES:
+            _placement(rng)
     layout, draws = _blocked_layout(family, rng, where)
+    redrawn = {"settle_redraws": redraws} if redraws else {}
     if family in ASSET_FAMILIES:
-        return _asset_scene(layout, draws, family, seed, index, masses, name, where)
+        return _asset_scene(layout, draws, family, seed, index, masses, name, where, redrawn)
     unit, up, turns, offset = _placement(rng)
     weights = layout_masses(layout, family, scene_rng(seed, family, index, MASS_STREAM)) if masses == "real" else None
     if tilt:
@@ -246,7 +254,7 @@ def generate_scene(family: str, seed: int, index: int, turn: str = "quarter", ti
         **({"quarter_turns": quarter} if quarter is not None else {"turn": "any", "turn_deg": degrees}),
         **({"tilt": True} if tilt else {}),
         "offset_mm": to_mm(offset.tolist()), "layout_expose": list(layout.expose), "summary": layout.summary,
-        **({"masses": masses} if weights is not None else {}),
+        **({"masses": masses} if weights is not None else {}), **redrawn,
     }
     text = task_text(layout, placed, static, target, expose, still, meta, unit, up, weights)
     return GeneratedScene(name=name, family=family, seed=seed, index=index, unit=unit, up=up, quarter_turns=quarter,
@@ -255,7 +263,8 @@ def generate_scene(family: str, seed: int, index: int, turn: str = "quarter", ti
                           masses=tuple(weights) if weights is not None else ())
 
 
-def _asset_scene(layout, draws, family: str, seed: int, index: int, masses: str, name: str, where: str) -> GeneratedScene:
+def _asset_scene(layout, draws, family: str, seed: int, index: int, masses: str, name: str, where: str,
+                 redrawn: dict) -> GeneratedScene:
     """A scene of a family with pybullet_data models (:mod:`analogy.generate.assets`), checked: metres, z-up,
     never turned (``turn`` and ``tilt`` do not apply), the layout at its origin in the models' frame.
 
@@ -292,7 +301,7 @@ def _asset_scene(layout, draws, family: str, seed: int, index: int, masses: str,
         "generator": "analogy.generate", "version": GENERATOR_VERSION, "family": family, "seed": seed,
         "index": index, "draws": draws, "unit": unit, "up": up, "quarter_turns": 0,
         "offset_mm": to_mm(list(layout.origin_um)), "layout_expose": list(layout.expose), "summary": layout.summary,
-        **({"masses": masses} if weights is not None else {}),
+        **({"masses": masses} if weights is not None else {}), **redrawn,
     }
     text = task_text(layout, placed, static, target, layout.expose, still, meta, unit, up, weights,
                      models=entries, obj_file=f"{name}.obj" if objects else None)
@@ -300,6 +309,27 @@ def _asset_scene(layout, draws, family: str, seed: int, index: int, masses: str,
                           task_text=text, specs=specs, objects=objects, static=static, target=target,
                           expose=tuple(layout.expose), expose_mode=layout.expose_mode, still=still,
                           masses=tuple(weights) if weights is not None else (), model_objects=model_objects)
+
+
+#: Layouts drawn again at most for one scene that the physics check of :func:`generate` refuses (its
+#: ``settle``): about 1 generated scene in 100 does not come to rest in pybullet (a pizza box of a
+#: freezer stack rocking on a corner of its contact, freezer-stack-9101-0102), and a second draw did.
+MAX_SETTLE_REDRAWS = 10
+
+
+def _written(family: str, seed: int, index: int, out_dir, turn, tilt, cloud, masses, settle) -> Path:
+    """Scene ``index`` written into ``out_dir``; drawn again while ``settle`` refuses it (see :func:`generate`)."""
+    for redraws in range(MAX_SETTLE_REDRAWS + 1):
+        scene = generate_scene(family, seed, index, turn=turn, tilt=tilt, masses=masses, redraws=redraws)
+        path = write_scene(scene, out_dir, cloud=cloud)
+        why = None if settle is None else settle(path)
+        if why is None:
+            if redraws:
+                log.info("%s: drawn %d more time(s): %s", scene.name, redraws, last)
+            return path
+        last = why
+    raise AnalogyError(f"scene {scene.name}: not one of {MAX_SETTLE_REDRAWS + 1} layouts passed the physics check; "
+                       f"the last: {why}")
 
 
 def _warn_not_applying(family: str, count: int, turn: str, tilt: bool, masses: str) -> None:
@@ -329,7 +359,7 @@ def write_scene(scene: GeneratedScene, out_dir, cloud: bool = False) -> Path:
 
 
 def generate(family: str, count: int, seed: int, out_dir, progress=None, turn: str = "quarter", tilt: bool = False,
-             cloud: bool = False, masses: str = "real") -> list[Path]:
+             cloud: bool = False, masses: str = "real", settle=None) -> list[Path]:
     """Write ``count`` scenes of ``family`` (one of FAMILIES, or ``all``) for ``seed`` into ``out_dir``.
 
     Scene i is ``<family>-<seed>-<i:04d>.toml`` with its ``.obj`` and ``.mtl``
@@ -337,7 +367,10 @@ def generate(family: str, count: int, seed: int, out_dir, progress=None, turn: s
     cloud ``.ply``; ``turn``, ``tilt`` and ``masses`` as in :func:`generate_scene`. Existing files of those names
     are replaced (a link of such a name too: never written through), each file whole, the task file last;
     ``out_dir`` is created if missing. Returns the task file paths in
-    order. ``progress(done, total)``, if given, is called after each scene.
+    order. ``progress(done, total)``, if given, is called after each scene. ``settle(task_path)``, if
+    given, checks each written scene in physics and says why it is refused (None: kept); a refused
+    scene is drawn again (``generate_scene(..., redraws=k)``), at most MAX_SETTLE_REDRAWS times
+    (:func:`pipeline.generating.not_at_rest` is the one ``analogy generate --settle`` gives).
     Raises BadValueError for an unknown family, turn or masses, a negative or non-integer count or
     seed, OutputFileError for a folder that cannot be written (before any scene is made), and
     :class:`~analogy.errors.Interrupted` on Ctrl-C, saying how many scenes were written.
@@ -354,8 +387,7 @@ def generate(family: str, count: int, seed: int, out_dir, progress=None, turn: s
     paths = []
     try:
         for i in range(count):
-            paths.append(write_scene(generate_scene(family_of(family, i), seed, i, turn=turn, tilt=tilt, masses=masses),
-                                     out_dir, cloud=cloud))
+            paths.append(_written(family_of(family, i), seed, i, out_dir, turn, tilt, cloud, masses, settle))
             if progress is not None:
                 progress(i + 1, count)
     except KeyboardInterrupt:

@@ -135,6 +135,9 @@ def task_text(layout: Layout, placed, static, target, expose, still, meta: dict,
         "# offset_mm: shift of the turned layout (canonical frame: y-up, front = +z); layout_expose: the goal",
         "# faces before the turn; [meta.parameters]: what was drawn, in mm, before the turn.",
     ]
+    if "settle_redraws" in meta:
+        lines += ["# settle_redraws: layouts drawn before this one and passed over because pybullet could not bring",
+                  "# them to rest (analogy generate --settle)."]
     lines += [f"{toml_key(k)} = {toml_value(v)}" for k, v in meta.items()]
     lines += ["", "[meta.parameters]"]
     lines += [f"{toml_key(k)} = {toml_value(v)}" for k, v in layout.parameters.items()]
