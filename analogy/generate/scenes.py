@@ -318,16 +318,16 @@ MAX_SETTLE_REDRAWS = 10
 
 
 def _written(family: str, seed: int, index: int, out_dir, turn, tilt, cloud, masses, settle) -> Path:
-    """Scene ``index`` written into ``out_dir``; drawn again while ``settle`` refuses it (see :func:`generate`)."""
+    """Scene ``index`` written into ``out_dir``; drawn again, over the files it wrote, while ``settle``
+    refuses it (see :func:`generate`). AnalogyError naming the scene when every draw was refused (its
+    last draw's files are left for a look)."""
     for redraws in range(MAX_SETTLE_REDRAWS + 1):
         scene = generate_scene(family, seed, index, turn=turn, tilt=tilt, masses=masses, redraws=redraws)
         path = write_scene(scene, out_dir, cloud=cloud)
         why = None if settle is None else settle(path)
         if why is None:
-            if redraws:
-                log.info("%s: drawn %d more time(s): %s", scene.name, redraws, last)
             return path
-        last = why
+        log.info("%s: drawn again (%d), the physics refused it: %s", scene.name, redraws + 1, why)
     raise AnalogyError(f"scene {scene.name}: not one of {MAX_SETTLE_REDRAWS + 1} layouts passed the physics check; "
                        f"the last: {why}")
 
