@@ -357,7 +357,7 @@ class Verifier:
         """:func:`sim.statics.footprint` of the settled target (the world must be reset), computed once: the
         statics' bounds and the carried-off prediction read the same samples."""
         if self._footprint is None:
-                self._footprint = statics.footprint(self.world)
+            self._footprint = statics.footprint(self.world)
         return self._footprint
 
     def predicted_to_fail(self, op: str, point, vector, actions: ActionParams | None = None) -> bool:

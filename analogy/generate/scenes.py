@@ -154,6 +154,13 @@ def _blocked_layout(family: str, rng, where: str):
     raise AnalogyError(f"generator bug: scene {where}: no layout with a blocked goal in {MAX_DRAWS} draws")
 
 
+def _drawn(family: str, rng, where: str):
+    """(layout, draws, placement) of everything a scene draws from its own stream, in order: its layout
+    (:func:`_blocked_layout`) and, but for the model families, its :func:`_placement` (None for them)."""
+    layout, draws = _blocked_layout(family, rng, where)
+    return layout, draws, None if family in ASSET_FAMILIES else _placement(rng)
+
+
 def _check_turn(turn) -> str:
     if turn not in TURNS:
         raise BadValueError(f"unknown turn {turn!r}; turns are {', '.join(TURNS)}")
@@ -229,14 +236,12 @@ def generate_scene(family: str, seed: int, index: int, turn: str = "quarter", ti
     name = f"{family}-{seed}-{index:04d}"
     where = f"{name} (family {family}, seed {seed}, index {index})"
     for _ in range(redraws):  # refused layouts: drawn as they were, so the stream goes on where it went on
-        _blocked_layout(family, rng, where)
-        if family not in ASSET_FAMILIES:
-            _placement(rng)
-    layout, draws = _blocked_layout(family, rng, where)
+        _drawn(family, rng, where)
+    layout, draws, placement = _drawn(family, rng, where)
     redrawn = {"settle_redraws": redraws} if redraws else {}
     if family in ASSET_FAMILIES:
         return _asset_scene(layout, draws, family, seed, index, masses, name, where, redrawn)
-    unit, up, turns, offset = _placement(rng)
+    unit, up, turns, offset = placement
     weights = layout_masses(layout, family, scene_rng(seed, family, index, MASS_STREAM)) if masses == "real" else None
     if tilt:
         kg = None if weights is None else [None if m is None else m.kg for m in weights]

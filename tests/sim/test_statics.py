@@ -277,15 +277,21 @@ def test_the_verifier_predicts_a_long_pull_off_the_board_and_not_a_short_one():
         assert not result.success and "fell" in result.failures, result.reason
 
 
+def two_boxes():
+    """A 10 kg box 200 mm wide on a floor under a 5 kg box 160 mm wide; the bottom one is the target."""
+    objects = [floor(half=500), box("Box", [-100, 0, -100], [100, 100, 100]), box("Top", [-80, 100, -80], [80, 150, 80])]
+    scene, task = make(objects, static=("Floor",), target="Box", expose=("top",),
+                       extra={"physics": {"objects": {"Box": {"mass": 10.0}, "Top": {"mass": 5.0}}}})  # fmt: skip
+    return scene, task
+
+
 def test_contact_friction_is_mu_times_every_load_the_motion_slides_over():
     """A 10 kg box on a floor under a 5 kg box, friction 0.5 everywhere: sliding it sideways rubs on the
     floor under 15 kg and under the top box's 5 kg, mu (15 + 5) g = 98 N; lifting it leaves the floor and
     slides nothing sideways (the top box's contact is pressed, not slid)."""
     from sim.statics import contact_friction_n
 
-    objects = [floor(half=500), box("Box", [-100, 0, -100], [100, 100, 100]), box("Top", [-80, 100, -80], [80, 150, 80])]
-    scene, task = make(objects, static=("Floor",), target="Box", expose=("top",),
-                       extra={"physics": {"objects": {"Box": {"mass": 10.0}, "Top": {"mass": 5.0}}}})  # fmt: skip
+    scene, task = two_boxes()
     with Verifier(scene, task) as verifier:
         verifier.world.reset()
         assert contact_friction_n(verifier.world, np.array([1.0, 0.0, 0.0])) == pytest.approx(MU * 20.0 * G, rel=0.02)
@@ -297,9 +303,7 @@ def test_contact_friction_leaves_out_what_the_target_carries():
     rubs on the floor only, under both: mu 15 g = 74 N, not the 98 N of the top box held still."""
     from sim.statics import contact_friction_n
 
-    objects = [floor(half=500), box("Box", [-100, 0, -100], [100, 100, 100]), box("Top", [-80, 100, -80], [80, 150, 80])]
-    scene, task = make(objects, static=("Floor",), target="Box", expose=("top",),
-                       extra={"physics": {"objects": {"Box": {"mass": 10.0}, "Top": {"mass": 5.0}}}})  # fmt: skip
+    scene, task = two_boxes()
     with Verifier(scene, task) as verifier:
         world = verifier.world
         world.reset()
