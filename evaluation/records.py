@@ -106,12 +106,14 @@ class FirstAction:
     """The one action the engine would recommend for a scene without simulating, and its outcome.
 
     The action is the first trial of one operation: the first candidate of its trial order (rank
-    order, except that candidates a test without simulation predicts to fail go last:
-    :meth:`sim.verify.Verifier.predicted_to_fail`, decided on the settled scene before any action).
+    order, except that candidates a test without simulation predicts to fail go after the rest, and
+    those the trial would refuse last: :meth:`sim.verify.Verifier.forecast`, decided on the settled
+    scene before any action).
     The operation is, of those asked for that the best-scored candidate (rank 1) suggests and statics
     does not rule out (:mod:`sim.statics`), in FIRST_ACTION_ORDER (pull, push, spatula), the first
     whose trial order has a candidate not predicted to fail; when every one is doubtful, the first
-    of them. No simulated outcome of an action chooses it, and its outcome is that trial's.
+    with a candidate the trial would not refuse (a prediction may be wrong, a refusal is certain), and
+    else the first of them. No simulated outcome of an action chooses it, and its outcome is that trial's.
 
     op       : the operation, None when rank 1 suggests none of those asked for that statics
                leaves (or there is no candidate): then the first action fails

@@ -209,7 +209,8 @@ def _first_action(solution, ops, verified) -> FirstAction:
     if not suggested:  # nothing to recommend: no suggestion, or only for operations statics rules out
         return FirstAction(success=False, **_candidate_fields(best))
     likely = [op for op in suggested if op not in verified.doubtful]
-    op = (likely or suggested)[0]
+    possible = [op for op in suggested if op not in verified.refused]  # a prediction may be wrong, a refusal not
+    op = (likely or possible or suggested)[0]
     trial = next(t for t in verified.trials if t.op == op)  # rank 1 suggests op: its order is not empty
     return FirstAction(op=op, success=bool(trial.result.success), rank=trial.candidate.rank,
                        doubtful=op in verified.doubtful, **_candidate_fields(trial.candidate))

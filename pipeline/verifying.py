@@ -104,7 +104,8 @@ class VerifiedSolution:
     op -> why, the operations statics ruled out before any trial (:mod:`sim.statics`); ``gave_up`` op -> why,
     the failed operations not adapted because every candidate pressed the target with the arm's force and did
     not move it (:func:`pipeline.adapting.give_up`); ``doubtful`` the operations whose every candidate was predicted
-    to fail before any trial (:meth:`sim.verify.Verifier.predicted_to_fail`), so their trial order is rank order."""
+    to fail before any trial (:meth:`sim.verify.Verifier.forecast`), ``refused`` those whose every candidate the
+    trial would refuse (a subset of ``doubtful``)."""
 
     solution: Solution
     ops: tuple[str, ...]
@@ -115,6 +116,7 @@ class VerifiedSolution:
     impossible: dict = field(default_factory=dict)
     gave_up: dict = field(default_factory=dict)
     doubtful: frozenset = frozenset()
+    refused: frozenset = frozenset()
 
     @property
     def any_success(self) -> bool:
@@ -196,8 +198,9 @@ def verify(
     with open_verifier(problem, solution.target, actions, check) as verifier:
         impossible = verifier.impossible(ops) if statics else {}
         ordered = {op: _trial_order(verifier, op, solution.candidates) for op in ops if op not in impossible}
-        orders = {op: order for op, (order, _) in ordered.items()}
-        doubtful = frozenset(op for op, (_, every) in ordered.items() if every)
+        orders = {op: order for op, (order, _, _) in ordered.items()}
+        doubtful = frozenset(op for op, (_, every, _) in ordered.items() if every)
+        refused = frozenset(op for op, (_, _, every) in ordered.items() if every)
         jobs = sum(len(order) for order in orders.values())
         mm_per_unit = verifier.world.scale * MM_PER_M
 
@@ -251,7 +254,7 @@ def verify(
         if len(pictures) > 1:
             images.append(_sheet([entry for _, entry in pictures], folder / f"{solution.scene.name}-trials.png"))
     return VerifiedSolution(solution, ops, tuple(trials), first, tuple(images), tuple(repeats), impossible, gave_up,
-                            doubtful)
+                            doubtful, refused)
 
 
 def try_in_order(items, attempt, budget: int | None = None, every: bool = False, after=None) -> tuple:
@@ -307,18 +310,22 @@ def _earlier(simulated: list, op: str, point, vector, stroke_mm, mm_per_unit: fl
     return None
 
 
-def _trial_order(verifier, op: str, candidates) -> tuple[list[Candidate], bool]:
+def _trial_order(verifier, op: str, candidates) -> tuple[list[Candidate], bool, bool]:
     """The candidates with a suggestion for ``op``, in the order they are tried: rank order, except
-    that those predicted to fail go after the rest (:meth:`sim.verify.Verifier.trial_order`): the
-    trial would refuse it (its effector cannot get to the point), the target, moved rigidly along the
-    suggestion, would meet another object before its goal is exposed, a pull's cup could not carry its
-    weight and the stroke's acceleration, or the stroke would carry the target off what carries it. And
-    whether every one of them is predicted to fail (the operation is doubtful)."""
+    that those predicted to fail go after the rest (the target, moved rigidly along the suggestion,
+    would meet another object before its goal is exposed, a pull's cup could not carry its weight and
+    the stroke's acceleration, or the stroke would carry the target off what carries it) and those the
+    trial would refuse (its effector cannot get to the point: certain) after them
+    (:meth:`sim.verify.Verifier.trial_order`). And whether every one of them is predicted to fail (the
+    operation is doubtful), and whether every one would be refused."""
+    from sim.verify import LIKELY, REFUSED
+
     usable = [c for c in candidates if c.suggestions.get(op) is not None]
     triples = [(op, c.suggestions[op].surface_point, c.suggestions[op].vector) for c in usable]
-    predicted = [verifier.predicted_to_fail(*t, with_stroke(verifier.actions, c.suggestions[op].stroke_mm))
+    forecasts = [verifier.forecast(*t, with_stroke(verifier.actions, c.suggestions[op].stroke_mm))
                  for t, c in zip(triples, usable)]
-    return [usable[i] for i in verifier.trial_order(triples, predicted)], bool(predicted) and all(predicted)
+    order = [usable[i] for i in verifier.trial_order(triples, forecasts)]
+    return order, bool(forecasts) and LIKELY not in forecasts, bool(forecasts) and set(forecasts) == {REFUSED}
 
 
 def with_stroke(params, stroke_mm):
@@ -338,8 +345,10 @@ def _adapt(problem, solution: Solution, op: str, failed: list, verifier, left: i
     """Variants of the failed candidates of ``op`` run (``run``, as verify's) round robin in rank order
     until one succeeds (returned) or ``left`` trials are spent (None); a candidate that pressed on the
     target in vain (:func:`pipeline.adapting.pressed_in_vain`) has none. As with the candidates, the
-    variants predicted to fail (:meth:`sim.verify.Verifier.predicted_to_fail`) wait: they are run, round
-    robin in the same order, once every other variant has been."""
+    variants predicted to fail (:meth:`sim.verify.Verifier.forecast`) wait: they are run, round robin in the
+    same order, once every other variant has been, and those the trial would refuse after them."""
+    from sim.verify import LIKELY, PREDICTED, REFUSED
+
     params = verifier.actions
     limits = (params.stroke_min_mm, params.stroke_max_mm)
     queues = [
@@ -347,10 +356,9 @@ def _adapt(problem, solution: Solution, op: str, failed: list, verifier, left: i
                                              solution.fractions, limits)]
         for t in failed if not pressed_in_vain(solution.target, t.result, params.force_n)
     ]
-    waiting: list[list] = [[] for _ in queues]
+    waiting: dict = {PREDICTED: [[] for _ in queues], REFUSED: [[] for _ in queues]}
     spent = 0
-    for first_pass in (True, False):
-        rounds = queues if first_pass else waiting
+    for tier, rounds in ((LIKELY, queues), (PREDICTED, waiting[PREDICTED]), (REFUSED, waiting[REFUSED])):
         while any(rounds) and (left is None or spent < left):
             for i, queue in enumerate(rounds):
                 if not queue or (left is not None and spent >= left):
@@ -360,9 +368,11 @@ def _adapt(problem, solution: Solution, op: str, failed: list, verifier, left: i
                 if stroke is None:
                     stroke = candidate.suggestions[op].stroke_mm  # a learned stroke stays unless changed
                 actions = with_stroke(params, stroke)
-                if first_pass and verifier.predicted_to_fail(op, variant.point, variant.vector, actions):
-                    waiting[i].append((candidate, variant))
-                    continue
+                if tier == LIKELY:
+                    forecast = verifier.forecast(op, variant.point, variant.vector, actions)
+                    if forecast != LIKELY:
+                        waiting[forecast][i].append((candidate, variant))
+                        continue
                 trial, new = run(candidate, op, variant.point, variant.vector, actions, variant.adaptation)
                 if not new:
                     continue  # the same suggestion as an earlier trial: no new information, no budget

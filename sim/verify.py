@@ -48,6 +48,10 @@ from .world import World
 UNCHANGED_MM = 0.5
 UNCHANGED_DEG = 0.5
 
+#: :meth:`Verifier.forecast` of a suggestion, in trial order: no test predicts it fails; a prediction
+#: (goal travel, cup load, carried off: estimates) says it fails; the trial would refuse it (certain).
+LIKELY, PREDICTED, REFUSED = 0, 1, 2
+
 
 @dataclass(frozen=True)
 class TrialResult:
@@ -360,17 +364,23 @@ class Verifier:
             self._footprint = statics.footprint(self.world)
         return self._footprint
 
+    def forecast(self, op: str, point, vector, actions: ActionParams | None = None) -> int:
+        """What the tests without simulation say of the suggestion: REFUSED (2) when the trial would refuse
+        it (:meth:`rejected`, with the trial's ``actions``: certain), PREDICTED (1) when a prediction says it
+        will fail (its target would not reach its goal before meeting another object, :meth:`goal_before_contact`
+        False; a pull's cup could not carry it, :meth:`cup_overloaded` True; the stroke would carry it off what
+        carries it, :meth:`carried_off` True), else LIKELY (0). Every test reads the trial's own ``actions``
+        (a learned or adapted stroke is the one the trial will drive)."""
+        if self.rejected(op, point, vector, actions) is not None:
+            return REFUSED
+        predicted = (self.goal_before_contact(op, vector, actions) is False
+                     or self.cup_overloaded(op, point, vector, actions) is True
+                     or self.carried_off(op, point, vector, actions) is True)
+        return PREDICTED if predicted else LIKELY
+
     def predicted_to_fail(self, op: str, point, vector, actions: ActionParams | None = None) -> bool:
-        """True when a test without simulation says the suggestion will fail: the trial would refuse it
-        (:meth:`rejected`, with the trial's ``actions``), its target would not reach its goal before
-        meeting another object (:meth:`goal_before_contact` False), a pull's cup could not carry it
-        (:meth:`cup_overloaded` True), or the stroke would carry it off what carries it
-        (:meth:`carried_off` True). Every test reads the trial's own ``actions`` (a learned or adapted
-        stroke is the one the trial will drive)."""
-        return (self.rejected(op, point, vector, actions) is not None
-                or self.goal_before_contact(op, vector, actions) is False
-                or self.cup_overloaded(op, point, vector, actions) is True
-                or self.carried_off(op, point, vector, actions) is True)
+        """True when a test without simulation says the suggestion will fail (:meth:`forecast` is not LIKELY)."""
+        return self.forecast(op, point, vector, actions) != LIKELY
 
     def impossible(self, ops, actions: ActionParams | None = None) -> dict:
         """op -> why, for each of ``ops`` that no action can do: the least force moving the target needs
@@ -388,13 +398,15 @@ class Verifier:
                 out[op] = bound.reason(target.name, target.mass)
         return out
 
-    def trial_order(self, suggestions, predicted=None) -> list[int]:
+    def trial_order(self, suggestions, forecasts=None) -> list[int]:
         """Indices of ``suggestions`` ((op, point, vector) triples) in the order to try them: as given,
-        except that those :meth:`predicted_to_fail` go after the rest, in their order. ``predicted``: the
-        suggestions' predicted_to_fail when the caller has them already (each costs a plan)."""
-        if predicted is None:
-            predicted = [self.predicted_to_fail(*s) for s in suggestions]
-        return sorted(range(len(suggestions)), key=predicted.__getitem__)
+        except that those predicted to fail go after the rest and those the trial would refuse after
+        them (:meth:`forecast`: a certain failure never goes before one that is only predicted), each
+        group in its order. ``forecasts``: the suggestions' forecasts when the caller has them (each
+        costs a plan)."""
+        if forecasts is None:
+            forecasts = [self.forecast(*s) for s in suggestions]
+        return sorted(range(len(suggestions)), key=lambda i: int(forecasts[i]))
 
     def _goal_travel(self, op: str, vector, params: ActionParams) -> float | None:
         """:func:`sim.actions.goal_travel_mm` in the untouched world (it must be reset), once per

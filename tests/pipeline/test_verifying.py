@@ -8,6 +8,7 @@ import pytest
 
 import pipeline
 from analogy.generate.scenes import generate_scene, write_scene
+from sim.verify import LIKELY, PREDICTED, REFUSED
 
 
 @pytest.fixture(scope="module")
@@ -27,12 +28,12 @@ def test_candidates_whose_motion_meets_something_first_are_tried_last(bread_bin)
     with pipeline.open_verifier(problem) as verifier:
         for op in ("pull", "push"):
             ranked = [c for c in solution.candidates if c.suggestions.get(op) is not None]
-            blocked = [verifier.predicted_to_fail(op, c.suggestions[op].surface_point, c.suggestions[op].vector)
-                       for c in ranked]
-            expected = [c.rank for c, b in zip(ranked, blocked) if not b] + [c.rank for c, b in zip(ranked, blocked) if b]
+            forecasts = [verifier.forecast(op, c.suggestions[op].surface_point, c.suggestions[op].vector)
+                         for c in ranked]
+            expected = [c.rank for tier in (LIKELY, PREDICTED, REFUSED) for c, f in zip(ranked, forecasts) if f == tier]
             repeated = {r.rank for r in verified.repeats if r.op == op}
             tried = [t.candidate.rank for t in verified.trials if t.op == op]
-            assert tried == [rank for rank in expected if rank not in repeated]  # the two groups each in rank order
+            assert tried == [rank for rank in expected if rank not in repeated]  # the three groups each in rank order
             moved += tried != [c.rank for c in ranked if c.rank not in repeated]
     assert moved  # the scene does show the reordering
 
