@@ -105,3 +105,44 @@ def test_the_first_action_takes_pull_before_push_when_rank_1_has_both():
     assert both.first_action.op == "pull" and not both.first_action.doubtful
     alone = evaluate([SCENES / "bread-2.toml"], verify=True, ops="push").scenes[0]
     assert alone.first_action.op == "push"
+
+
+def test_a_doubtful_first_action_is_never_a_refused_one(tmp_path):
+    """freezer-stack-9101-0057 (development seed 9101), pull: every candidate is predicted to fail, and the
+    trial would refuse rank 1 (its cup cannot get past the freezer's wall). A prediction may be wrong and a
+    refusal is certain, so the first action is the first candidate that is only predicted, and every
+    refused trial comes after every predicted one."""
+    from sim.verify import PREDICTED, REFUSED
+
+    path = write_scene(generate_scene("freezer-stack", 9101, 57), tmp_path)
+    problem = pipeline.load_problem(path.with_suffix(".obj"), task=path)
+    solution = pipeline.solve(problem)
+    pulls = [c for c in solution.candidates if c.suggestions.get("pull") is not None]
+    with pipeline.open_verifier(problem, solution.target) as verifier:
+        forecasts = {c.rank: verifier.forecast("pull", c.suggestions["pull"].surface_point, c.suggestions["pull"].vector)
+                     for c in pulls}
+    assert forecasts[1] == REFUSED and PREDICTED in forecasts.values() and 0 not in forecasts.values()
+    scene = evaluate([path], verify=True, ops="pull").scenes[0]
+    first = scene.first_action
+    assert first.doubtful and forecasts[first.rank] == PREDICTED
+    assert first.rank == min(rank for rank, f in forecasts.items() if f == PREDICTED)
+    verified = pipeline.verify(problem, solution, ops=["pull"], adapt=False, budget=None)
+    tiers = [forecasts[t.candidate.rank] for t in verified.trials]
+    assert tiers == sorted(tiers)  # the predicted ones, then the refused ones
+
+
+def test_an_operation_whose_every_candidate_is_refused_gives_way_to_a_doubtful_one():
+    """The rule on records alone: pull comes first, but every pull would be refused and the pushes are
+    only predicted to fail, so the push is the first action; with no refusal the pull is."""
+    from types import SimpleNamespace as NS
+
+    from evaluation.scenejob import _first_action
+
+    example = NS(scene="taught", id=7)
+    best = NS(suggestions={"pull": object(), "push": object()}, rank=1, example=example, rotation="i", score=6.0)
+    trials = [NS(op=op, result=NS(success=op == "push"), candidate=best) for op in ("pull", "push")]
+    both = frozenset({"pull", "push"})
+    refused = NS(impossible={}, doubtful=both, refused=frozenset({"pull"}), trials=trials)
+    assert _first_action(NS(candidates=[best]), ("push", "pull"), refused).op == "push"
+    predicted = NS(impossible={}, doubtful=both, refused=frozenset(), trials=trials)
+    assert _first_action(NS(candidates=[best]), ("push", "pull"), predicted).op == "pull"
