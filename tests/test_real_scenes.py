@@ -92,10 +92,13 @@ def test_the_kiva_pod_stl_with_standing_books_loads_at_rest_and_is_solved(tmp_pa
     """The issue's scene: before, the open pod collided as its hull and the books fell 5-8 m through it."""
     problem = pipeline.load_problem(_pod_obj(tmp_path))
     assert len(problem.scene.object("Pod").faces) == 10184
-    verified = pipeline.verify(problem, pipeline.solve(problem))
+    solution = pipeline.solve(problem)
+    verified = pipeline.verify(problem, solution)
     assert verified.any_success
     # the bin is judged on its real surfaces: rank 1's cup cannot come down onto the book, its
-    # approach runs into the pod; rank 2's pull from the front frees both sides
-    reasons = " ".join(t.result.reason for t in verified.trials)
-    assert "into static Pod" in reasons
+    # approach runs into the pod (so the trial would refuse it, and it goes last); rank 2's pull
+    # from the front frees both sides
+    pull = solution.candidates[0].suggestions["pull"]
+    with pipeline.open_verifier(problem, solution.target) as verifier:
+        assert "into static Pod" in verifier.rejected("pull", pull.surface_point, pull.vector)
     assert verified.first_success["pull"] is not None and verified.first_success["pull"].candidate.rank == 2
