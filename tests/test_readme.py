@@ -30,6 +30,21 @@ def test_the_first_python_block_runs_as_written_from_the_repository_root():
     assert trials and all(t[1] == "pull" and t[2] in ("True", "False") for t in trials)
 
 
+def test_the_solve_output_shown_is_the_programs_own():
+    """Every line of the README's ```text block of `analogy solve scenes/books-shelf-2.toml --verify` is a
+    line the program prints for it, in the same order (``...`` marks lines left out): a change of
+    knowledge or trial order that changes the output must change the README too."""
+    shown = [line for line in first_block("text").splitlines() if line != "..."]
+    assert shown[0].startswith("books-shelf-2: target")
+    result = subprocess.run([sys.executable, "run.py", "solve", "scenes/books-shelf-2.toml", "--verify", "--quiet"],
+                            cwd=ROOT, capture_output=True, text=True, timeout=300)
+    printed = result.stdout.splitlines()
+    missing = [line for line in shown if line not in printed]
+    assert not missing, f"the README shows lines the program does not print: {missing[:3]}"
+    at = [printed.index(line) for line in shown]
+    assert at == sorted(at), "the README shows the program's lines in another order"
+
+
 def test_the_readme_is_a_short_guide():
     assert len(README.splitlines()) <= 250, "the README is a newcomer's guide: the details belong in docs/"
 
