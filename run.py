@@ -768,11 +768,13 @@ the rates (JSON keys in brackets):
                                 the first operation, in pull, push, spatula order (of --ops),
                                 that the best-scored candidate (rank 1) suggests, statics does
                                 not rule out and a test without simulation does not predict
-                                to fail for every candidate (if each is, the first of them),
+                                to fail for every candidate (if each is, the first with a
+                                candidate the trial would not refuse, else the first of them),
                                 with its first candidate in trial order. No simulated outcome
                                 chooses it.
   first try [top1]              per operation: its first trial reached the goal (rank order,
-                                those predicted to fail last: not always rank 1)
+                                those predicted to fail after the rest, those the trial would
+                                refuse last: not always rank 1)
   with fallback [with_fallback] per operation: some trial within --budget reached it
   any operation [any]           some operation's first try (with fallback: some trial)
   all pairs [overall]           every (scene, operation) pair counted once
@@ -806,10 +808,10 @@ def build_parser() -> argparse.ArgumentParser:
     v = p.add_argument_group("physics verification (pybullet, headless)")
     v.add_argument("--verify", action="store_true",
                    help="simulate each operation's candidates in rank order until one exposes the goal faces "
-                        "(a suggestion the trial would refuse, its effector unable to get to the point, "
-                        "a push or pull whose target would meet something before its goal, moved along it, "
+                        "(a push or pull whose target would meet something before its goal, moved along it, "
                         "or would be carried off what carries it, or a pull whose cup could not carry the "
-                        "target's weight, acceleration and contact friction, goes last); "
+                        "target's weight, acceleration and contact friction, goes after the rest, and a "
+                        "suggestion the trial would refuse, its effector unable to get to the point, last); "
                         "exit 1 when no operation succeeds")
     _ops_option(v, "verify")
     _goal_options(v)

@@ -85,12 +85,13 @@ RATE_ROWS: tuple[tuple[str, str, str], ...] = (
 LEGEND: dict[str, str] = {
     "first action": "the one action the engine recommends without simulating: of the operations the "
     "best-scored candidate (rank 1) suggests and statics does not rule out, in pull, push, spatula order, the "
-    "first with a candidate a test without simulation does not predict to fail (if none has, the first), "
+    "first with a candidate a test without simulation does not predict to fail (if none has, the first with a "
+    "candidate the trial would not refuse, else the first), "
     "with its first candidate in trial order. ok when it reaches the goal as transferred.",
     "first try": "per operation (JSON top1): its first trial reached the goal. The trial order is rank order, "
-    "except that candidates predicted to fail (the trial would refuse them, their target would meet something "
-    "before its goal or be carried off what carries it, or a pull's cup could not carry it) go last, so the "
-    "first try need not be rank 1.",
+    "except that candidates predicted to fail (their target would meet something before its goal or be carried "
+    "off what carries it, or a pull's cup could not carry it) go after the rest and those the trial would refuse "
+    "last, so the first try need not be rank 1.",
     "with fallback": "some trial of the operation reached the goal within the budget: the candidates in trial "
     "order, then small changes of the failed ones (adaptation).",
     "any operation": "the scene counts once when some operation reached the goal; its first tries are up to "
