@@ -406,7 +406,7 @@ class Verifier:
         costs a plan)."""
         if forecasts is None:
             forecasts = [self.forecast(*s) for s in suggestions]
-        return sorted(range(len(suggestions)), key=lambda i: int(forecasts[i]))
+        return sorted(range(len(suggestions)), key=forecasts.__getitem__)
 
     def _goal_travel(self, op: str, vector, params: ActionParams) -> float | None:
         """:func:`sim.actions.goal_travel_mm` in the untouched world (it must be reset), once per
