@@ -317,11 +317,13 @@ class Verifier:
         return _actions.cup_start_utilisation(planned, mass, world.up, params, resist) > 1.0
 
     def carried_off(self, op: str, point, vector, actions: ActionParams | None = None) -> bool | None:
-        """For a push or pull that carries the target: True when the target, moved rigidly by the trial's
-        stroke along the motion (:func:`sim.actions.motion`), would have its centre of mass beyond what
-        carries it, so that it tips off when let go and the trial fails on "fell" (a Jenga block pulled
-        out past its middle; :func:`sim.statics.carried_off`); False when it stays carried; None when
-        ``op`` does not carry the target, the suggestion cannot be planned or the target rests on no area."""
+        """For a push or pull that carries the target: True when the target, moved rigidly along the motion
+        (:func:`sim.actions.motion`) by the trial's stroke less the goal margin (``goal_margin_mm``: the lag
+        behind the drive that the automatic stroke allows for, so the travel the stroke is meant to give),
+        would have its centre of mass beyond what carries it, so that it tips off when let go and the trial
+        fails on "fell" (a Jenga block pulled out past its middle; :func:`sim.statics.carried_off`); False
+        when it stays carried; None when ``op`` does not carry the target, the suggestion cannot be planned
+        or the target rests on no area."""
         params = actions if actions is not None else self.actions
         op, point, vector = _actions.check_suggestion(op, point, vector)
         direction = _unit(vector)
@@ -332,7 +334,8 @@ class Verifier:
         if isinstance(planned, str):
             return None
         along, scale = moving
-        return statics.carried_off(self.world, along * planned.stroke_mm * M_PER_MM * scale, self._feet())
+        travel_mm = max(0.0, planned.stroke_mm - (params.goal_margin_mm or 0.0))
+        return statics.carried_off(self.world, along * travel_mm * M_PER_MM * scale, self._feet())
 
     def rejected(self, op: str, point, vector, actions: ActionParams | None = None) -> str | None:
         """Why :meth:`trial` would refuse the suggestion before simulating anything (its plan,

@@ -277,6 +277,22 @@ def test_the_verifier_predicts_a_long_pull_off_the_board_and_not_a_short_one():
         assert not result.success and "fell" in result.failures, result.reason
 
 
+def test_the_carried_off_prediction_moves_the_target_by_the_stroke_less_the_goal_margin():
+    """The automatic stroke is the goal's travel plus goal_margin_mm (10 mm) for the target's lag behind the
+    drive, so the prediction moves the target by the stroke less that margin: the travel the stroke is meant
+    to give. Along z the block's centre of mass leaves the 100 mm deep board after 50 mm (the footprint grid
+    is 3.1 mm there): a 56 mm push is meant to move it 46 mm and stays carried; with no margin it moves the
+    whole 56 mm and is carried off (a Jenga block pushed out to its goal, 5 mm short of its balance point,
+    was put last by the whole stroke and then reached its goal)."""
+    scene, task = shelf_block()
+    with Verifier(scene, task) as verifier:
+        back, forward = [0.0, 15.0, -25.0], [0.0, 0.0, 1.0]
+        stroke = verifier.actions.with_overrides(stroke_mm=56.0)
+        assert verifier.carried_off("push", back, forward, stroke) is False
+        assert verifier.carried_off("push", back, forward, stroke.with_overrides(goal_margin_mm=0.0)) is True
+        assert verifier.carried_off("push", back, forward, stroke.with_overrides(stroke_mm=66.0)) is True
+
+
 def two_boxes():
     """A 10 kg box 200 mm wide on a floor under a 5 kg box 160 mm wide; the bottom one is the target."""
     objects = [floor(half=500), box("Box", [-100, 0, -100], [100, 100, 100]), box("Top", [-80, 100, -80], [80, 150, 80])]
