@@ -715,8 +715,10 @@ def _action_options(group) -> None:
 
     a, c = ActionParams(), CheckParams()
     group.add_argument("--stroke", type=float, metavar="MM",
-                       help=f"stroke length in mm (default: {a.stroke_fraction:g} of the target's extent along the "
-                            f"vector, {a.pull_stroke_fraction:g} for pull; {a.stroke_min_mm:g}-{a.stroke_max_mm:g})")
+                       help=f"stroke length in mm (default: where the goal's travel is known, a pull's is that travel "
+                            f"plus {a.goal_margin_mm:g} mm and a push's at least that; else {a.stroke_fraction:g} of the "
+                            f"target's extent along the vector, {a.pull_stroke_fraction:g} for pull; "
+                            f"{a.stroke_min_mm:g}-{a.stroke_max_mm:g})")
     group.add_argument("--speed", type=float, metavar="MM_S", help=f"effector speed in mm/s (default {a.speed_mm_s:g})")
     group.add_argument("--force", type=float, metavar="N", help=f"effector force limit in newtons (default {a.force_n:g})")
     group.add_argument("--hold", type=float, metavar="S",

@@ -493,22 +493,26 @@ class ActionParams:
     """The robot actions. Lengths in mm, times in s, forces in N. Ranges: ACTION_RANGES.
 
     stroke_mm          how far the effector travels past the point; None = automatic:
-                       stroke_fraction x the target's extent along the vector, or for a
-                       push or pull the travel the goal asks for plus goal_margin_mm when
-                       that is longer, clamped to stroke_min_mm .. stroke_max_mm.
-    goal_margin_mm     push and pull: the automatic stroke is at least the shortest travel
+                       stroke_fraction x the target's extent along the vector; where the
+                       goal's travel is known, for a pull that travel plus goal_margin_mm (the
+                       cup holds the target, which moves with it: pulling on drags it and what
+                       it carries into its neighbours), for a push the longer of the two (a
+                       fingertip only presses: the target may lag or turn away); clamped to
+                       stroke_min_mm .. stroke_max_mm.
+    goal_margin_mm     push and pull: the goal's travel is the shortest travel
                        after which the goal faces would be exposed if the target moved
                        rigidly along the vector (a pull) or its level part (a push), before
                        it meets anything, and nothing else moved (sim.actions.goal_travel_mm,
-                       5 mm steps), plus this margin: 10 mm, the goal check's clearance, for
-                       the drive's lag behind its set point and a target that turns as it
-                       slides. None: the stroke ignores the goal (the fraction rule alone).
+                       5 mm steps); the automatic stroke adds this margin to it: 10 mm, the
+                       goal check's clearance, for the drive's lag behind its set point and a
+                       target that turns as it slides. None: the stroke ignores the goal (the
+                       fraction rule alone).
     stroke_fraction    push and spatula: 0.5, so a push does not shove the target off
                        what carries it.
-    pull_stroke_fraction  pull: 0.75. A pull lifts or slides the target clear of its
-                       neighbours, and a face needs CheckParams.fraction (0.5) of its
-                       area clear: a stroke of half the extent only just reaches
-                       that, three quarters leaves a margin.
+    pull_stroke_fraction  pull, where the goal's travel is unknown: 0.75. A pull lifts or
+                       slides the target clear of its neighbours, and a face needs
+                       CheckParams.fraction (0.5) of its area clear: a stroke of half the
+                       extent only just reaches that, three quarters leaves a margin.
     speed_mm_s         cruising speed of the effector's set point along the stroke (and
                        the lift): 250 mm/s, Universal Robots' default tool speed of
                        ``movel`` (UR Script manual: v = 0.25 m/s).
@@ -685,13 +689,15 @@ class ActionParams:
 
     def stroke_for(self, extent_mm: float, op: str = "push", goal_mm: float | None = None) -> float:
         """Stroke in mm of operation ``op`` for a target ``extent_mm`` wide along the vector;
-        ``goal_mm``: the stroke the goal asks for (sim.actions.goal_travel_mm), None if unknown."""
+        ``goal_mm``: the travel the goal asks for (sim.actions.goal_travel_mm), None if unknown: a pull
+        takes it plus goal_margin_mm, a push the longer of that and its fraction (see the class)."""
         if self.stroke_mm is not None:
             return float(self.stroke_mm)
         fraction = self.pull_stroke_fraction if op == "pull" else self.stroke_fraction
         stroke = fraction * extent_mm
         if goal_mm is not None and self.goal_margin_mm is not None:
-            stroke = max(stroke, goal_mm + self.goal_margin_mm)
+            goal_stroke = goal_mm + self.goal_margin_mm
+            stroke = goal_stroke if op == "pull" else max(stroke, goal_stroke)
         return float(min(max(stroke, self.stroke_min_mm), self.stroke_max_mm))
 
     def cups(self) -> tuple["CupLimits", ...]:

@@ -24,11 +24,12 @@ TASKS = sorted(REAL.glob("*.toml"))
 
 #: solve --verify with the shipped knowledge: operation -> whether it succeeds, per scene.
 #: jenga: rank 1 (jenga-1000-0062, learned on a training tower) pushes the block half out and a
-#: spatula does the same; every pull (3/4 of the block's 150 mm length as its stroke) draws the block
-#: 112 mm out of its 150 mm support: after release it tips off (fell). (Before the learned knowledge
-#: had Jenga examples, no top candidate had a push and nothing freed it.)
+#: spatula does the same; the pull stops at the goal's travel plus 10 mm and leaves the block on its
+#: support (with the fraction rule's stroke, 3/4 of the block's 150 mm, it drew the block 112 mm out:
+#: after release it tipped off). (Before the learned knowledge had Jenga examples, no top candidate
+#: had a push and nothing freed it.)
 SOLVED = {
-    "jenga": {"push": True, "pull": False, "spatula": True},
+    "jenga": {"push": True, "pull": True, "spatula": True},
     "kiva-books": {"push": False, "pull": True, "spatula": False},
     "kiva-box-stack": {"push": False, "pull": True, "spatula": False},
     "kiva-lying-book": {"push": False, "pull": True, "spatula": True},

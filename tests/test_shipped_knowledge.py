@@ -33,7 +33,6 @@ FAILS = {
     ("box-corner-2", "push"): "the fingertip stalls at 50 N: 0.00 exposed",
     ("boxes-shelf", "push"): "the 0.28 kg box slides along the back boxes without turning: 0.25 exposed",
     ("boxes-shelf-2", "spatula"): "the 0.90 kg box rides the blade's whole stroke: 3 of 8 ray columns clear, 0.38",
-    ("cans-shelf", "pull"): "the 0.386 kg can, let go 109 mm up, lands tilted and rolls off the shelf",
     ("pizza-boxes-freezer", "push"): "the fingertip stalls at 50 N: 0.25 exposed",
     ("pizza-boxes-freezer-2", "spatula"): "the blade stalls at 50 N at the joint under the top box",
 }

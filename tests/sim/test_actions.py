@@ -23,9 +23,13 @@ def test_pulling_a_box_away_from_its_wall_exposes_the_wall_side(wall_verifier):
     assert result.success, result.reason
     assert result.exposed["left"] == 1.0
     assert result.reason.startswith("goal reached while held: left exposed 1.00 >= 0.50")
-    # pull stroke = 0.75 x 100 mm; the impedance drive lags its set point by friction / K (3 N / 2444 N/m ~ 1 mm)
-    assert result.moved["Box"][0] == pytest.approx(75.0, abs=2.0)
-    assert result.stroke_mm == 75.0 and result.cup_mm == 40.0 and result.held and result.released
+    # the goal's travel (10 mm: the wall side needs 10 mm clear) plus the 10 mm margin, not 0.75 x 100 mm;
+    # the impedance drive lags its set point by friction / K (3 N / 2444 N/m ~ 1 mm)
+    assert result.moved["Box"][0] == pytest.approx(20.0, abs=2.0)
+    assert result.stroke_mm == 20.0 and result.cup_mm == 40.0 and result.held and result.released
+    by_fraction = wall_verifier.trial("pull", [100, 50, 0], [1, 0, 0], ActionParams(goal_margin_mm=None))
+    assert by_fraction.success and by_fraction.stroke_mm == 75.0
+    assert by_fraction.moved["Box"][0] == pytest.approx(75.0, abs=2.0)
 
 
 def test_pushing_a_box_into_its_wall_exposes_nothing(wall_verifier):

@@ -3,6 +3,7 @@ hardware limits, effectors as obstacles, and a goal that holds after the robot l
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -75,7 +76,8 @@ def test_the_cup_holds_the_targets_orientation():
     slice_ = box("Slice", [0, 0, -60], [20, 120, 60])  # a bread slice standing on a board
     scene, task = make([floor(), slice_], static=("Floor",), target="Slice", expose=("bottom",))
     with Verifier(scene, task) as verifier:
-        result = verifier.trial("pull", [20, 60, 0], [0, 1, 0])  # cup on the broad side, lift
+        lift = verifier.actions.with_overrides(stroke_mm=90.0)  # 0.75 x 120 mm: more than the goal's 25 mm
+        result = verifier.trial("pull", [20, 60, 0], [0, 1, 0], lift)  # cup on the broad side, lift
     assert result.held and result.cup_mm == 40.0 and not result.let_go, result.reason
     assert result.moved["Slice"][1] < 5.0  # no free swinging about the cup
     assert result.moved["Slice"][0] > 40.0
@@ -291,8 +293,10 @@ def test_breads_slice_pulled_by_its_top_edge_tilts_on_the_bellows():
 
     scene, task = load_shipped(SCENES / "bread.toml")
     with Verifier(scene, task) as verifier:
-        edge = verifier.trial("pull", [20, 118, 140], [0, 1, 1])  # near the slice's top edge
-        good = verifier.trial("pull", [20, 106, 140], [0, 0, 1])  # the shipped knowledge's pull now
+        # at the fraction rule's stroke (3/4 of the slice's extent): the goal's travel would stop short of this
+        fraction = dataclasses.replace(verifier.actions, goal_margin_mm=None)
+        edge = verifier.trial("pull", [20, 118, 140], [0, 1, 1], fraction)  # near the slice's top edge
+        good = verifier.trial("pull", [20, 106, 140], [0, 0, 1], fraction)  # the shipped knowledge's pull
     assert not edge.success and edge.held and not edge.let_go and edge.failures == ("fell",)
     assert 21.8 <= edge.moved["Object.3"][1] < 30.0  # it followed the slice until its bellows bottomed out
     assert good.success and good.held and good.moved["Object.3"][1] < 5.0 and good.moved["Object.3"][0] > 50.0

@@ -105,6 +105,19 @@ def test_stroke_is_a_fraction_of_the_extent_clamped():
     assert params.with_overrides(stroke_mm=33).stroke_for(1000.0) == 33.0
 
 
+def test_a_pull_stops_at_the_goals_travel_and_a_push_goes_at_least_its_fraction():
+    """Where the goal's travel is known: a pull's stroke is it plus the 10 mm margin (the cup carries the target
+    along), a push's the longer of that and half the extent (a fingertip only presses), both clamped."""
+    params = ActionParams()
+    assert params.stroke_for(150.0, "pull", goal_mm=20.0) == 30.0  # not 0.75 x 150 = 112.5
+    assert params.stroke_for(150.0, "push", goal_mm=20.0) == 75.0  # half the extent is longer
+    assert params.stroke_for(150.0, "push", goal_mm=70.0) == 80.0
+    assert params.stroke_for(150.0, "pull", goal_mm=5.0) == params.stroke_min_mm
+    assert params.stroke_for(150.0, "pull", goal_mm=145.0) == params.stroke_max_mm
+    assert ActionParams(goal_margin_mm=None).stroke_for(150.0, "pull", goal_mm=20.0) == 112.5
+    assert params.with_overrides(stroke_mm=33).stroke_for(150.0, "pull", goal_mm=20.0) == 33.0
+
+
 def test_cup_diameters_are_a_list_from_the_task_file_and_checked():
     assert ActionParams.from_task(_task(actions={"cup_diameters_mm": [15, 25]})).cup_diameters_mm == (15.0, 25.0)
     with pytest.raises(TaskFileError, match="cup_diameters_mm must be a list of numbers"):

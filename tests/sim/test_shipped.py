@@ -91,7 +91,6 @@ NO_LONGER = {
     ("box-corner", "pull"): ([-70.0, -100.0, 749.88], [0.0, 0.0, 1.0], "real masses: 13.2 kg needs 65 N to slide"),
     ("box-corner-2", "push"): ([-370, -175, 449.88], [1, 1, 0], "stalls at 50 N: 0.00 exposed"),
     ("boxes-shelf", "push"): ([85, 110, 155], [-1, 0, 1], "real masses: the 0.28 kg box slides without turning"),
-    ("boxes-shelf-2", "pull"): ([17.593, 160, 270], [1, 1, 0], "0.90 kg: the cup peels off, 0.47 exposed"),
     ("boxes-shelf-2", "spatula"): ([267.593, 130.0, 145.0], [-1.0, -0.0, -0.0],
                                    "real masses: the 0.90 kg box rides the whole stroke: 0.38 exposed"),
     ("pizza-boxes-freezer", "push"): ([-250, 5, 300], [0, 1, -1], "stalls at 50 N: 0.25 exposed"),

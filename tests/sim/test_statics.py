@@ -268,12 +268,14 @@ def test_the_verifier_predicts_a_long_pull_off_the_board_and_not_a_short_one():
     scene, task = shelf_block()
     with Verifier(scene, task) as verifier:
         end, out = [100.0, 15.0, 0.0], [1.0, 0.0, 0.0]
-        # the automatic stroke of a pull: 0.75 x its 200 mm extent, clamped to 150 mm: past the middle
-        assert verifier.carried_off("pull", end, out) is True
-        assert verifier.predicted_to_fail("pull", end, out)
+        long = verifier.actions.with_overrides(stroke_mm=150.0)  # the fraction rule's: 0.75 x 200 mm, clamped
+        assert verifier.carried_off("pull", end, out, long) is True  # 140 mm: past the middle
+        assert verifier.predicted_to_fail("pull", end, out, long)
         assert verifier.carried_off("pull", end, out, verifier.actions.with_overrides(stroke_mm=50.0)) is False
+        # the automatic stroke: the goal's 90 mm plus the 10 mm margin, meant to move it 90 mm: still carried
+        assert verifier.carried_off("pull", end, out) is False
         assert verifier.carried_off("spatula", end, out) is None  # a blade lifts, it does not carry
-        result = verifier.trial("pull", end, out)  # and in physics it falls off when let go
+        result = verifier.trial("pull", end, out, long)  # and in physics it falls off when let go
         assert not result.success and "fell" in result.failures, result.reason
 
 

@@ -163,8 +163,10 @@ def test_held_decides_when_the_target_drops_back_harmlessly_after_release():
     scene, task = make([floor(), box("Box", [0, 0, 0], [100, 60, 100])], static=("Floor",), target="Box", expose=("bottom",))
     with Verifier(scene, task) as verifier:
         result = verifier.trial("pull", [50, 60, 50], [0, 1, 0])  # lift it by its top
-    assert result.success and result.held and result.decided_by == "held"  # while held, it hangs 45 mm above the floor
-    assert result.moved["Box"][0] == pytest.approx(45.0, abs=2.0)  # pull stroke 0.75 x 60 mm, less the drive's lag
+    assert result.success and result.held and result.decided_by == "held"  # while held, it hangs above the floor
+    # pull stroke: the goal's 15 mm (the first 5 mm step past the 10 mm clearance) plus the 10 mm margin,
+    # less the drive's lag
+    assert result.stroke_mm == 25.0 and result.moved["Box"][0] == pytest.approx(25.0, abs=2.0)
     assert not result.released and not result.after_release.success  # let go, it drops back: nothing fell
     assert result.after_release.reason == "no face exposed: bottom 0.00 < 0.50"
     assert result.after_release.moved["Box"][0] < 1.0 and result.fell == ()
@@ -276,3 +278,21 @@ def test_a_trial_is_the_same_whether_its_plan_was_made_before_or_not(wall_box):
         got = [planned.trial(*s).to_dict() for s in suggestions]
         again = [planned.trial(*s).to_dict() for s in reversed(suggestions)][::-1]
     assert got == expected and again == expected
+
+
+def test_a_pull_stops_once_its_goal_is_met_instead_of_drawing_the_target_off_its_shelf():
+    """A 180 mm deep block on a 200 mm deep board, its back against a wall, its back face to be freed by a
+    pull on its front. The goal's travel is short (10 mm clear of the wall, plus the margin), and the pull stops
+    there: the block stays on the board. Pulled on by three quarters of its depth (135 mm, the fraction rule),
+    its centre of mass ends 25 mm past the board's front edge (the board ends at z = 100 mm, the centre of mass
+    starts at z = -10 mm), and it falls when let go."""
+    objects = [box("Board", [-100, -20, -100], [100, 0, 100]), box("Wall", [-100, 0, -140], [100, 100, -100]),
+               box("Block", [-50, 0, -100], [50, 40, 80])]
+    scene, task = make(objects, static=("Board", "Wall"), target="Block", expose=("back",))
+    front, out = [0.0, 20.0, 80.0], [0.0, 0.0, 1.0]
+    with Verifier(scene, task) as verifier:
+        stopped = verifier.trial("pull", front, out)
+        pulled_on = verifier.trial("pull", front, out, ActionParams(goal_margin_mm=None))
+    assert stopped.success and stopped.stroke_mm < 40.0, (stopped.reason, stopped.stroke_mm)
+    assert pulled_on.stroke_mm == 135.0
+    assert not pulled_on.success and "fell" in pulled_on.failures, pulled_on.reason
