@@ -2,11 +2,11 @@
 # A round's tables of docs/results.md, made once on the test seeds (docs/evaluation.md, "Seeds").
 #   bash benchmarks/round_tables.sh OUT_DIR [SEED1 SEED2 SEED3]   # from a checkout with .venv; 23-32 min on 2 cores
 # SEED1: the generated-scenes table (all families, 108 scenes); SEED2: the six box families x 10; SEED3: their
-# turns and scans. Default 9401 9402 9403, the test seeds named for the round after 9301-9303.
+# turns and scans. Default 9501 9502 9503, the test seeds named for the round after 9401-9403.
 # Writes the scenes, every eval's JSON and text, and times.txt (wall and CPU seconds per run) into OUT_DIR.
 set -u
 OUT=$1
-S1=${2:-9401}; S2=${3:-9402}; S3=${4:-9403}
+S1=${2:-9501}; S2=${3:-9502}; S3=${4:-9503}
 cd "$(dirname "$0")/.."
 A=".venv/bin/python run.py"
 T="/usr/bin/time -f %e_s_wall_%U_s_user -a -o $OUT/times.txt"
