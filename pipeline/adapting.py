@@ -18,7 +18,8 @@ how the trial failed:
 
 :func:`variants` lists them for one failed trial; :func:`pipeline.verify`
 spends what is left of the per-operation trial budget on them, in rank order,
-round robin, those predicted to fail (:meth:`sim.verify.Verifier.predicted_to_fail`) last.
+round robin, those predicted to fail after the rest and those the trial would refuse last
+(:meth:`sim.verify.Verifier.forecast`).
 Every variant says what changed (:class:`Adaptation`), so a success can be
 reported and stored with it. Units: scene units for points, mm for reported
 distances and strokes, degrees for angles; scene frame throughout.

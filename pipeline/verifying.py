@@ -356,9 +356,9 @@ def _adapt(problem, solution: Solution, op: str, failed: list, verifier, left: i
                                              solution.fractions, limits)]
         for t in failed if not pressed_in_vain(solution.target, t.result, params.force_n)
     ]
-    waiting: dict = {PREDICTED: [[] for _ in queues], REFUSED: [[] for _ in queues]}
+    tiers = {LIKELY: queues, PREDICTED: [[] for _ in queues], REFUSED: [[] for _ in queues]}  # in trial order
     spent = 0
-    for tier, rounds in ((LIKELY, queues), (PREDICTED, waiting[PREDICTED]), (REFUSED, waiting[REFUSED])):
+    for tier, rounds in tiers.items():
         while any(rounds) and (left is None or spent < left):
             for i, queue in enumerate(rounds):
                 if not queue or (left is not None and spent >= left):
@@ -371,7 +371,7 @@ def _adapt(problem, solution: Solution, op: str, failed: list, verifier, left: i
                 if tier == LIKELY:
                     forecast = verifier.forecast(op, variant.point, variant.vector, actions)
                     if forecast != LIKELY:
-                        waiting[forecast][i].append((candidate, variant))
+                        tiers[forecast][i].append((candidate, variant))
                         continue
                 trial, new = run(candidate, op, variant.point, variant.vector, actions, variant.adaptation)
                 if not new:
